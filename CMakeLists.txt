@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(floorbench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(FLOORBENCH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(FLOORBENCH_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+include(cmake/FloorbenchHelpers.cmake)
+
+if(FLOORBENCH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+if(FLOORBENCH_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Dependencies point one way: tools -> (sim, hw) -> core.
+add_subdirectory(core)
+add_subdirectory(tools)
+if(FLOORBENCH_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

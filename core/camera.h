@@ -1,0 +1,49 @@
+// Pinhole intrinsics of a depth camera, with the Kinect v1 defaults.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+namespace floorbench {
+
+struct CameraIntrinsics {
+  double fx = 580.0;
+  double fy = 580.0;
+  double cx = 319.5;
+  double cy = 239.5;
+  int width = 640;
+  int height = 480;
+
+  // Throws InputError naming `source` when a value is not usable.
+  void Check(const std::string& source = "intrinsics") const;
+
+  // Ray through pixel (u, v) with z = 1, in the camera frame (x right, y down, z forward).
+  Eigen::Vector3d Ray(double u, double v) const {
+    return {(u - cx) / fx, (v - cy) / fy, 1.0};
+  }
+  Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const {
+    return {fx * p_in_camera.x() / p_in_camera.z() + cx, fy * p_in_camera.y() / p_in_camera.z() + cy};
+  }
+};
+
+// Kinect v1 depth camera: 640x480, f = 580 px (Bohg et al.'s render_kinect, Blensor).
+CameraIntrinsics KinectV1DepthIntrinsics();
+
+// Structured-light geometry of the Kinect v1: projector-camera baseline and disparity resolution.
+struct KinectGeometry {
+  double baseline_m = 0.075;
+  double disparity_subpixel = 8.0;  // disparity is measured to 1/8 pixel
+
+  // Depth step of one disparity quantum at depth z: z^2 / (8 f b).
+  double QuantizationStep(double z_m, double focal_px) const {
+    return z_m * z_m / (disparity_subpixel * focal_px * baseline_m);
+  }
+};
+
+// Reads fx, fy, cx, cy, width, height from an OpenCV FileStorage file (YAML, XML or JSON).
+// Throws InputError naming the file on a missing file, key or bad value.
+CameraIntrinsics ReadIntrinsics(const std::string& path);
+void WriteIntrinsics(const CameraIntrinsics& intrinsics, const std::string& path);
+
+}  // namespace floorbench

@@ -1,0 +1,299 @@
+#include "core/curve.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <optional>
+
+#include <Eigen/Dense>
+#include <ceres/ceres.h>
+#include <opencv2/core.hpp>
+
+#include "core/depth_io.h"
+
+namespace floorbench {
+namespace {
+
+// One weighted residual sqrt(w) (a e^(bx) + c e^(dx) - y) with analytic derivatives.
+class CurveResidual : public ceres::SizedCostFunction<1, 4> {
+ public:
+  CurveResidual(double x, double y, double sqrt_w) : x_(x), y_(y), sqrt_w_(sqrt_w) {}
+  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
+    const double* q = p[0];
+    const double eb = std::exp(q[1] * x_), ed = std::exp(q[3] * x_);
+    residual[0] = sqrt_w_ * (q[0] * eb + q[2] * ed - y_);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      jacobians[0][0] = sqrt_w_ * eb;
+      jacobians[0][1] = sqrt_w_ * q[0] * x_ * eb;
+      jacobians[0][2] = sqrt_w_ * ed;
+      jacobians[0][3] = sqrt_w_ * q[2] * x_ * ed;
+    }
+    return std::isfinite(residual[0]);
+  }
+
+ private:
+  double x_, y_, sqrt_w_;
+};
+
+struct Scaled {
+  std::vector<double> x, y, w;
+};
+
+// Prony's method on the smooth model 1/(p + q x) sampled uniformly: the two real decay rates and
+// amplitudes of its best two-exponential approximation.
+std::optional<Eigen::Vector4d> PronyInitialGuess(const Scaled& data) {
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < data.x.size(); ++i) {
+    if (data.y[i] <= 0) continue;
+    const Eigen::Vector2d row(1.0, data.x[i]);
+    ata += data.w[i] * row * row.transpose();
+    atb += data.w[i] * row / data.y[i];
+  }
+  if (std::abs(ata.determinant()) < 1e-12) return std::nullopt;
+  const Eigen::Vector2d pq = ata.ldlt().solve(atb);
+  const auto [lo, hi] = std::minmax_element(data.x.begin(), data.x.end());
+  const double x0 = *lo, span = *hi - *lo;
+  if (span <= 0) return std::nullopt;
+  constexpr int kSamples = 64;
+  const double dx = span / (kSamples - 1);
+  Eigen::VectorXd g(kSamples);
+  for (int k = 0; k < kSamples; ++k) {
+    const double inv = pq[0] + pq[1] * (x0 + k * dx);
+    if (inv <= 0) return std::nullopt;  // the line crosses the horizon inside the data
+    g[k] = 1.0 / inv;
+  }
+  // Linear prediction g[k+2] = p1 g[k+1] + p0 g[k]; roots of mu^2 - p1 mu - p0 give e^(rate dx).
+  Eigen::MatrixXd a(kSamples - 2, 2);
+  Eigen::VectorXd b(kSamples - 2);
+  for (int k = 0; k + 2 < kSamples; ++k) {
+    a(k, 0) = g[k + 1];
+    a(k, 1) = g[k];
+    b[k] = g[k + 2];
+  }
+  const Eigen::Vector2d p = a.colPivHouseholderQr().solve(b);
+  const double disc = p[0] * p[0] + 4 * p[1];
+  if (!(disc > 0)) return std::nullopt;
+  const double mu1 = 0.5 * (p[0] + std::sqrt(disc)), mu2 = 0.5 * (p[0] - std::sqrt(disc));
+  if (mu1 <= 0 || mu2 <= 0 || std::abs(mu1 - mu2) < 1e-9) return std::nullopt;
+  const double r1 = std::log(mu1) / dx, r2 = std::log(mu2) / dx;
+  Eigen::MatrixXd basis(kSamples, 2);
+  for (int k = 0; k < kSamples; ++k) {
+    basis(k, 0) = std::exp(r1 * k * dx);
+    basis(k, 1) = std::exp(r2 * k * dx);
+  }
+  const Eigen::Vector2d amp = basis.colPivHouseholderQr().solve(g);
+  // Amplitudes were solved relative to x0; move them to x = 0.
+  Eigen::Vector4d guess(amp[0] * std::exp(-r1 * x0), r1, amp[1] * std::exp(-r2 * x0), r2);
+  if (!guess.allFinite()) return std::nullopt;
+  return guess;
+}
+
+// Fallback: a single exponential from log-linear least squares, split into two close terms.
+std::optional<Eigen::Vector4d> LogLinearGuess(const Scaled& data) {
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < data.x.size(); ++i) {
+    if (data.y[i] <= 0) continue;
+    const Eigen::Vector2d row(1.0, data.x[i]);
+    ata += data.w[i] * row * row.transpose();
+    atb += data.w[i] * row * std::log(data.y[i]);
+  }
+  if (std::abs(ata.determinant()) < 1e-12) return std::nullopt;
+  const Eigen::Vector2d ab = ata.ldlt().solve(atb);
+  const double a = std::exp(ab[0]);
+  return Eigen::Vector4d(0.9 * a, ab[1], 0.1 * a, 2.0 * ab[1] - 0.5);
+}
+
+struct Residuals {
+  double rms = 0, inlier_rms = 0, inlier_fraction = 1;
+};
+
+// RMS over all points, and over those within `inlier_band` (0 = all are inliers).
+Residuals WeightedRms(const Scaled& data, const Eigen::Vector4d& q, double inlier_band) {
+  double sum = 0, wsum = 0, in_sum = 0, in_wsum = 0;
+  for (size_t i = 0; i < data.x.size(); ++i) {
+    const double f = q[0] * std::exp(q[1] * data.x[i]) + q[2] * std::exp(q[3] * data.x[i]);
+    const double e2 = (f - data.y[i]) * (f - data.y[i]);
+    sum += data.w[i] * e2;
+    wsum += data.w[i];
+    if (inlier_band <= 0 || e2 <= inlier_band * inlier_band) in_sum += data.w[i] * e2, in_wsum += data.w[i];
+  }
+  Residuals r;
+  if (wsum <= 0) return r;
+  r.rms = std::sqrt(sum / wsum);
+  r.inlier_rms = in_wsum > 0 ? std::sqrt(in_sum / in_wsum) : 0;
+  r.inlier_fraction = in_wsum / wsum;
+  return r;
+}
+
+}  // namespace
+
+double DoubleExponential::operator()(double row) const {
+  return a * std::exp(b * row) + c * std::exp(d * row);
+}
+
+bool DoubleExponential::IsFinite() const {
+  return std::isfinite(a) && std::isfinite(b) && std::isfinite(c) && std::isfinite(d);
+}
+
+void CurveFitOptions::Check() const {
+  if (max_iterations < 1) throw std::invalid_argument("CurveFitOptions: max_iterations < 1");
+  if (!(loss_scale_m >= 0)) throw std::invalid_argument("CurveFitOptions: loss_scale_m < 0");
+  if (min_points < 4) throw std::invalid_argument("CurveFitOptions: min_points < 4");
+}
+
+CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
+                                     const std::vector<double>& depths,
+                                     const std::vector<double>& weights,
+                                     const CurveFitOptions& options) {
+  options.Check();
+  if (rows.size() != depths.size() || (!weights.empty() && weights.size() != rows.size())) {
+    throw std::invalid_argument("FitDoubleExponential: rows, depths, weights differ in size");
+  }
+  CurveFitSummary summary;
+  Scaled data;
+  double row_min = 1e300, row_max = -1e300;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    if (!(depths[i] > 0) || !std::isfinite(rows[i]) || !(w > 0)) continue;
+    data.x.push_back(rows[i]);
+    data.y.push_back(depths[i]);
+    data.w.push_back(w);
+    row_min = std::min(row_min, rows[i]);
+    row_max = std::max(row_max, rows[i]);
+  }
+  summary.num_points = static_cast<int>(data.x.size());
+  if (summary.num_points < options.min_points || row_max - row_min < 3) {
+    summary.status = Status::kTooFewPoints;
+    summary.message = "curve fit needs at least " + std::to_string(options.min_points) +
+                      " points over 3 or more rows, got " + std::to_string(summary.num_points);
+    return summary;
+  }
+  // Rows to [0, 1]: e^(b x) with x in the hundreds makes the Jacobian's columns differ by 10^2.
+  const double scale = row_max - row_min;
+  for (double& x : data.x) x = (x - row_min) / scale;
+
+  std::vector<Eigen::Vector4d> starts;
+  if (auto guess = PronyInitialGuess(data)) starts.push_back(*guess);
+  if (auto guess = LogLinearGuess(data)) starts.push_back(*guess);
+  if (starts.empty()) {
+    summary.status = Status::kDegenerate;
+    summary.message = "no initial guess: depths are not positive or rows are degenerate";
+    return summary;
+  }
+
+  ceres::Solver::Options solver_options;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.logging_type = ceres::SILENT;
+  solver_options.num_threads = 1;
+  solver_options.function_tolerance = 1e-10;
+  solver_options.parameter_tolerance = 1e-10;
+
+  double best_rms = 1e300;
+  Residuals best_residuals;
+  Eigen::Vector4d best;
+  bool any = false;
+  for (const Eigen::Vector4d& start : starts) {
+    Eigen::Vector4d q = start;
+    ceres::Problem::Options problem_options;
+    ceres::Problem problem(problem_options);
+    for (size_t i = 0; i < data.x.size(); ++i) {
+      // A robust loss must see the unweighted residual in metres; the weight scales the loss.
+      if (options.loss_scale_m > 0) {
+        problem.AddResidualBlock(
+            new CurveResidual(data.x[i], data.y[i], 1.0),
+            new ceres::ScaledLoss(new ceres::CauchyLoss(options.loss_scale_m), data.w[i],
+                                  ceres::TAKE_OWNERSHIP),
+            q.data());
+      } else {
+        problem.AddResidualBlock(new CurveResidual(data.x[i], data.y[i], std::sqrt(data.w[i])),
+                                 nullptr, q.data());
+      }
+    }
+    ceres::Solver::Summary ceres_summary;
+    ceres::Solve(solver_options, &problem, &ceres_summary);
+    if (!ceres_summary.IsSolutionUsable() || !q.allFinite()) continue;
+    const Residuals residuals = WeightedRms(data, q, 3 * options.loss_scale_m);
+    // Starts compete on the robust cost when there is one, so outliers do not pick the winner.
+    const double rms = options.loss_scale_m > 0 ? ceres_summary.final_cost : residuals.rms;
+    summary.iterations += static_cast<int>(ceres_summary.iterations.size());
+    if (rms < best_rms) {
+      best_rms = rms;
+      best_residuals = residuals;
+      best = q;
+      any = true;
+    }
+    // A start that already fits to a tenth of a millimetre needs no second opinion.
+    if (residuals.rms < 1e-4) break;
+  }
+  if (!any) {
+    summary.status = Status::kFitFailed;
+    summary.message = "the least-squares solver found no usable solution";
+    return summary;
+  }
+  // Back to raw rows: a e^(b (row - row_min) / scale) = [a e^(-b row_min / scale)] e^((b / scale) row).
+  summary.curve.b = best[1] / scale;
+  summary.curve.a = best[0] * std::exp(-summary.curve.b * row_min);
+  summary.curve.d = best[3] / scale;
+  summary.curve.c = best[2] * std::exp(-summary.curve.d * row_min);
+  summary.rms_m = best_residuals.rms;
+  summary.inlier_rms_m = best_residuals.inlier_rms;
+  summary.inlier_fraction = best_residuals.inlier_fraction;
+  if (!summary.curve.IsFinite()) {
+    summary.status = Status::kFitFailed;
+    summary.message = "the fitted curve is not finite in raw row units";
+    return summary;
+  }
+  summary.status = Status::kOk;
+  return summary;
+}
+
+void WriteReferenceCurve(const ReferenceCurve& ref, const std::string& path) {
+  // FileStorage picks JSON/YAML from the extension; write beside the target, then rename.
+  const std::filesystem::path target(path);
+  const std::string tmp =
+      (target.parent_path() / ("." + target.stem().string() + ".tmp" + target.extension().string()))
+          .string();
+  {
+    cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) throw InputError(path + ": cannot be written");
+    fs << "model" << "double_exponential";
+    fs << "formula" << "depth_m = a*exp(b*row) + c*exp(d*row), row counted from the top";
+    fs << "a" << ref.curve.a << "b" << ref.curve.b << "c" << ref.curve.c << "d" << ref.curve.d;
+    fs << "rms_m" << ref.rms_m << "width" << ref.width << "height" << ref.height;
+    fs << "source" << ref.source;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw InputError(path + ": cannot be written (" + ec.message() + ")");
+}
+
+ReferenceCurve ReadReferenceCurve(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path + ": cannot be parsed");
+  } catch (const cv::Exception&) {
+    throw InputError(path + ": cannot be parsed as a reference curve (JSON/YAML)");
+  }
+  ReferenceCurve ref;
+  auto number = [&](const char* key) {
+    const cv::FileNode node = fs[key];
+    if (node.empty() || !(node.isReal() || node.isInt())) {
+      throw InputError(path + ": missing or non-numeric key '" + key + "'");
+    }
+    return static_cast<double>(node);
+  };
+  ref.curve = {number("a"), number("b"), number("c"), number("d")};
+  if (!ref.curve.IsFinite()) throw InputError(path + ": curve coefficients are not finite");
+  if (!fs["rms_m"].empty()) ref.rms_m = number("rms_m");
+  if (!fs["width"].empty()) ref.width = static_cast<int>(number("width"));
+  if (!fs["height"].empty()) ref.height = static_cast<int>(number("height"));
+  if (!fs["source"].empty()) ref.source = static_cast<std::string>(fs["source"]);
+  return ref;
+}
+
+}  // namespace floorbench

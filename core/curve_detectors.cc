@@ -1,0 +1,176 @@
+#include "core/curve_detectors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/depth_io.h"
+
+namespace floorbench {
+namespace {
+
+std::vector<float> CurveByRow(const DoubleExponential& curve, int rows) {
+  std::vector<float> out(rows);
+  for (int r = 0; r < rows; ++r) out[r] = static_cast<float>(curve(r));
+  return out;
+}
+
+std::vector<float> MedianFilter(const std::vector<float>& in, int window) {
+  std::vector<float> out(in.size(), 0.f);
+  std::vector<float> buf;
+  const int half = window / 2, n = static_cast<int>(in.size());
+  for (int i = 0; i < n; ++i) {
+    if (!(in[i] > 0.f)) continue;
+    buf.clear();
+    for (int j = std::max(0, i - half); j <= std::min(n - 1, i + half); ++j) {
+      if (in[j] > 0.f) buf.push_back(in[j]);
+    }
+    std::nth_element(buf.begin(), buf.begin() + buf.size() / 2, buf.end());
+    out[i] = buf[buf.size() / 2];
+  }
+  return out;
+}
+
+}  // namespace
+
+void PitchCompensatedOptions::Check() const {
+  threshold.Check();
+  fit.Check();
+  if (median_window < 1 || median_window % 2 == 0) {
+    throw std::invalid_argument("PitchCompensatedOptions: median_window must be odd and >= 1");
+  }
+  if (min_valid_per_row < 1) throw std::invalid_argument("min_valid_per_row must be >= 1");
+  if (plateau_tolerance_m < 0 || plateau_tolerance_fraction < 0 || !(reliable_rms_m > 0) ||
+      !(reliable_inlier_fraction >= 0 && reliable_inlier_fraction <= 1)) {
+    throw std::invalid_argument("PitchCompensatedOptions: tolerances must be >= 0");
+  }
+}
+
+CurveFitSummary CalibrateReferenceCurve(const DepthImage& ground_only,
+                                        const CurveFitOptions& options) {
+  std::vector<double> rows, means, counts;
+  double within_row = 0;  // sum of squared deviations from each row's mean
+  for (int r = 0; r < ground_only.rows; ++r) {
+    double sum = 0, sum2 = 0;
+    int n = 0;
+    for (int c = 0; c < ground_only.cols; ++c) {
+      const double z = ground_only(r, c);
+      if (z > 0) sum += z, sum2 += z * z, ++n;
+    }
+    if (n == 0) continue;
+    rows.push_back(r);
+    means.push_back(sum / n);
+    counts.push_back(n);
+    within_row += sum2 - sum * sum / n;
+  }
+  CurveFitSummary summary = FitDoubleExponential(rows, means, counts, options);
+  if (summary.ok()) {
+    double total = 0, between = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const double e = summary.curve(rows[i]) - means[i];
+      between += counts[i] * e * e;
+      total += counts[i];
+    }
+    summary.rms_m = std::sqrt(std::max(0.0, between + within_row) / total);
+    summary.num_points = static_cast<int>(total);
+  }
+  return summary;
+}
+
+CurveDetectionResult DetectFixedPitch(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                                      const DoubleExponential& reference,
+                                      const FixedPitchOptions& options) {
+  options.Check();
+  CurveDetectionResult result;
+  result.curve = reference;
+  if (CountValid(depth) == 0) {
+    MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
+    return result;
+  }
+  ClassifyByRow(depth, CurveByRow(reference, depth.rows), options.threshold, intrinsics.fy,
+                &result.labels);
+  result.first_row = 0;
+  result.last_row = depth.rows - 1;
+  return result;
+}
+
+EnvelopeFit FitEnvelope(const Envelope& envelope, const PitchCompensatedOptions& options) {
+  EnvelopeFit out;
+  const std::vector<float> smooth = MedianFilter(envelope.value, options.median_window);
+  const int n = static_cast<int>(smooth.size());
+  float peak = 0.f;
+  for (float v : smooth) peak = std::max(peak, v);
+  if (peak <= 0.f) {
+    out.fit.status = Status::kNoValidDepth;
+    out.fit.message = "the depth envelope is empty";
+    return out;
+  }
+  const double tolerance = options.plateau_tolerance_m + options.plateau_tolerance_fraction * peak;
+  // Scan from the bottom row up: everything above the first row at the peak is wall or plateau.
+  int cut = 0;
+  for (int i = n - 1; i >= 0; --i) {
+    if (smooth[i] > 0.f && smooth[i] >= peak - tolerance) {
+      cut = i;
+      break;
+    }
+  }
+  std::vector<double> rows, depths;
+  for (int i = cut; i < n; ++i) {
+    if (smooth[i] > 0.f) {
+      rows.push_back(i + envelope.row_offset);
+      depths.push_back(smooth[i]);
+    }
+  }
+  out.first_row = cut + envelope.row_offset;
+  out.last_row = n - 1 + envelope.row_offset;
+  out.fit = FitDoubleExponential(rows, depths, {}, options.fit);
+  return out;
+}
+
+void AdoptEnvelopeFit(const EnvelopeFit& fit, const PitchCompensatedOptions& options,
+                      const DepthImage& depth, CurveDetectionResult* result) {
+  result->first_row = fit.first_row;
+  result->last_row = fit.last_row;
+  if (!fit.fit.ok()) {
+    MarkFailed(depth, fit.fit.status, "A2 envelope fit: " + fit.fit.message, result);
+    return;
+  }
+  result->curve = fit.fit.curve;
+  result->fit_rms = fit.fit.rms_m;
+  result->inlier_rms_m = fit.fit.inlier_rms_m;
+  result->inlier_fraction = fit.fit.inlier_fraction;
+  result->reliable = fit.fit.inlier_rms_m <= options.reliable_rms_m &&
+                     fit.fit.inlier_fraction >= options.reliable_inlier_fraction;
+}
+
+CurveDetectionResult DetectPitchCompensated(const DepthImage& depth,
+                                            const CameraIntrinsics& intrinsics,
+                                            const PitchCompensatedOptions& options) {
+  options.Check();
+  CurveDetectionResult result;
+  Envelope envelope;
+  envelope.value.assign(depth.rows, 0.f);
+  int total_valid = 0;
+  for (int r = 0; r < depth.rows; ++r) {
+    const float* z = depth.ptr<float>(r);
+    float m = 0.f;
+    int valid = 0;
+    for (int c = 0; c < depth.cols; ++c) {
+      m = std::max(m, z[c]);
+      valid += z[c] > 0.f;
+    }
+    total_valid += valid;
+    if (valid >= options.min_valid_per_row) envelope.value[r] = m;
+  }
+  if (total_valid == 0) {
+    MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
+    return result;
+  }
+  AdoptEnvelopeFit(FitEnvelope(envelope, options), options, depth, &result);
+  if (!result.ok()) return result;
+  ClassifyByRow(depth, CurveByRow(result.curve, depth.rows), options.threshold, intrinsics.fy,
+                &result.labels);
+  return result;
+}
+
+}  // namespace floorbench

@@ -1,0 +1,83 @@
+// Kircali & Tek's depth-curve ground detectors: A1 (fixed pitch) and A2 (pitch compensated).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/curve.h"
+#include "core/segmentation.h"
+
+namespace floorbench {
+
+inline CurveFitOptions RobustFit(double loss_scale_m) {
+  CurveFitOptions options;
+  options.loss_scale_m = loss_scale_m;
+  return options;
+}
+
+// A1 calibration: fits eq. 1 to every valid pixel of a ground-only frame. Least squares over all
+// pixels equals least squares over the per-row means weighted by their counts, which is what runs.
+// Robust by default like A2, so the far rows, where eq. 1 fits a flat floor worst, do not pull
+// the near rows off.
+CurveFitSummary CalibrateReferenceCurve(const DepthImage& ground_only,
+                                        const CurveFitOptions& options = RobustFit(0.05));
+
+struct FixedPitchOptions {
+  ThresholdOptions threshold;  // constant 5 cm of depth by default
+  void Check() const { threshold.Check(); }
+};
+
+struct CurveDetectionResult : SegmentationResult {
+  DoubleExponential curve;
+  double inlier_rms_m = 0, inlier_fraction = 1;  // see CurveFitSummary
+  int first_row = 0, last_row = 0;  // rows the curve was fitted on (A2, A3)
+  double roll_deg = 0;              // A3 only
+};
+
+// A1: every pixel against the reference curve at its row.
+CurveDetectionResult DetectFixedPitch(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                                      const DoubleExponential& reference,
+                                      const FixedPitchOptions& options = {});
+
+
+struct PitchCompensatedOptions {
+  ThresholdOptions threshold;
+  // Robust (Cauchy, 5 cm) by default: drop-offs raise hills on the envelope that plain least
+  // squares, the paper's choice (loss_scale_m = 0), bends the curve towards.
+  CurveFitOptions fit = RobustFit(0.05);
+  int median_window = 5;      // odd; smooths the depth envelope before the fit
+  int min_valid_per_row = 4;  // rows with fewer valid pixels have no envelope value
+  // The far-wall plateau starts at the first row, from the bottom, within this of the highest peak.
+  double plateau_tolerance_m = 0.01;
+  double plateau_tolerance_fraction = 0.01;
+  // A fit is reliable when the envelope rows within 3 loss scales have at most this RMS and make
+  // up at least this share of the fitted rows (plain least squares: all rows, RMS only).
+  double reliable_rms_m = 0.03;
+  double reliable_inlier_fraction = 0.6;
+  void Check() const;
+};
+
+// The depth envelope, rows counted from `row_offset`: E[i] is for row row_offset + i; 0 = none.
+struct Envelope {
+  std::vector<float> value;
+  int row_offset = 0;
+};
+
+// Median filter, plateau cut and fit of eq. 1 to an envelope (shared by A2 and A3).
+struct EnvelopeFit {
+  CurveFitSummary fit;
+  int first_row = 0, last_row = 0;
+};
+EnvelopeFit FitEnvelope(const Envelope& envelope, const PitchCompensatedOptions& options);
+
+// Copies an envelope fit into a detection result: status, curve, rms, reliability.
+void AdoptEnvelopeFit(const EnvelopeFit& fit, const PitchCompensatedOptions& options,
+                      const DepthImage& depth, CurveDetectionResult* result);
+
+// A2: the curve refitted every frame on the per-row maximum depth.
+CurveDetectionResult DetectPitchCompensated(const DepthImage& depth,
+                                            const CameraIntrinsics& intrinsics,
+                                            const PitchCompensatedOptions& options = {});
+
+}  // namespace floorbench

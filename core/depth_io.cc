@@ -1,0 +1,151 @@
+#include "core/depth_io.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+namespace floorbench {
+namespace fs = std::filesystem;
+namespace {
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string TempPathFor(const std::string& path) {
+  const fs::path p(path);
+  const std::string name = "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) +
+                           p.extension().string();
+  return (p.parent_path() / name).string();
+}
+
+cv::Mat ReadRaw(const std::string& path) {
+  // OpenCV reads EXR only when asked to (CVE-driven default); the flag is read once, lazily.
+  ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  cv::Mat raw;
+  try {
+    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    raw.release();
+  }
+  if (raw.empty()) throw InputError(path + ": cannot be decoded as an image (corrupt or truncated)");
+  return raw;
+}
+
+}  // namespace
+
+void DepthReadOptions::Check() const {
+  if (!std::isfinite(depth_scale) || depth_scale <= 0.0) {
+    throw InputError("--depth-scale must be a positive number of counts per metre");
+  }
+}
+
+DepthImage ReadDepth(const std::string& path, const DepthReadOptions& options) {
+  options.Check();
+  if (!fs::exists(path)) throw InputError(path + ": file not found");
+  if (!fs::is_regular_file(path)) throw InputError(path + ": not a regular file");
+  const std::string ext = Lower(fs::path(path).extension().string());
+  if (ext != ".png" && ext != ".exr") {
+    throw InputError(path + ": unsupported depth format (use 16-bit PNG or float32 EXR)");
+  }
+  const cv::Mat raw = ReadRaw(path);
+  if (raw.channels() != 1) {
+    throw InputError(path + ": depth must have one channel, this image has " +
+                     std::to_string(raw.channels()));
+  }
+  DepthImage depth(raw.rows, raw.cols);
+  if (ext == ".png") {
+    if (raw.depth() != CV_16U) {
+      throw InputError(path + ": depth PNG must be 16-bit, this one is " +
+                       (raw.depth() == CV_8U ? std::string("8-bit") : std::string("not 16-bit")));
+    }
+    raw.convertTo(depth, CV_32F, 1.0 / options.depth_scale);
+    return depth;
+  }
+  if (raw.depth() != CV_32F) throw InputError(path + ": depth EXR must be float32 metres");
+  for (int r = 0; r < raw.rows; ++r) {
+    const float* in = raw.ptr<float>(r);
+    float* out = depth.ptr<float>(r);
+    for (int c = 0; c < raw.cols; ++c) out[c] = (std::isfinite(in[c]) && in[c] > 0.f) ? in[c] : 0.f;
+  }
+  return depth;
+}
+
+void CheckDepthSize(const DepthImage& depth, const CameraIntrinsics& k, const std::string& path) {
+  if (depth.cols != k.width || depth.rows != k.height) {
+    throw InputError(path + ": frame is " + std::to_string(depth.cols) + "x" +
+                     std::to_string(depth.rows) + " but the intrinsics say " +
+                     std::to_string(k.width) + "x" + std::to_string(k.height));
+  }
+}
+
+int CountValid(const DepthImage& depth) { return cv::countNonZero(depth > 0.f); }
+
+void WriteDepthPng(const DepthImage& depth, const std::string& path, double depth_scale) {
+  cv::Mat1w out(depth.rows, depth.cols);
+  for (int r = 0; r < depth.rows; ++r) {
+    for (int c = 0; c < depth.cols; ++c) {
+      const double counts = std::round(depth(r, c) * depth_scale);
+      out(r, c) = (counts > 0 && counts <= 65535) ? static_cast<std::uint16_t>(counts) : 0;
+    }
+  }
+  WriteImageAtomic(out, path);
+}
+
+void WriteImageAtomic(const cv::Mat& image, const std::string& path) {
+  const std::string tmp = TempPathFor(path);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(tmp, image);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  std::error_code ec;
+  if (ok) fs::rename(tmp, path, ec);
+  if (!ok || ec) {
+    fs::remove(tmp, ec);
+    throw InputError(path + ": cannot be written");
+  }
+}
+
+void WriteTextAtomic(const std::string& text, const std::string& path) {
+  const std::string tmp = TempPathFor(path);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw InputError(path + ": cannot be written");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError(path + ": cannot be written (" + ec.message() + ")");
+  }
+}
+
+std::vector<std::string> ListDepthFrames(const std::string& folder) {
+  if (!fs::is_directory(folder)) throw InputError(folder + ": not a folder");
+  std::vector<std::string> frames;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    const std::string ext = Lower(entry.path().extension().string());
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file() && !name.starts_with(".") && (ext == ".png" || ext == ".exr")) {
+      frames.push_back(entry.path().string());
+    }
+  }
+  std::sort(frames.begin(), frames.end());
+  return frames;
+}
+
+}  // namespace floorbench

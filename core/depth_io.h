@@ -1,0 +1,43 @@
+// Reading depth frames and writing images without leaving half-written files.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/camera.h"
+#include "core/types.h"
+
+namespace floorbench {
+
+struct DepthReadOptions {
+  // Counts per metre of a 16-bit PNG: 1000 for millimetres (Kinect, REP 118), 5000 for TUM RGB-D.
+  double depth_scale = 1000.0;
+  void Check() const;
+};
+
+// Reads a 16-bit single-channel PNG (0 = invalid) or a float32 OpenEXR in metres (NaN, inf, 0 or
+// negative = invalid) into metres with 0 = invalid. Throws InputError naming the file and the
+// problem: missing, unreadable, 8-bit, multi-channel, wrong type.
+DepthImage ReadDepth(const std::string& path, const DepthReadOptions& options = {});
+
+// Throws InputError when the frame's size differs from the intrinsics'.
+void CheckDepthSize(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                    const std::string& path);
+
+int CountValid(const DepthImage& depth);
+
+// Writes depth as 16-bit PNG millimetres (0 = invalid), rounding; values beyond 65.535 m become 0.
+void WriteDepthPng(const DepthImage& depth, const std::string& path, double depth_scale = 1000.0);
+
+// Writes any image cv::imwrite can encode, to a temporary file in the same folder, then renames it,
+// so a reader never sees a partial file. Throws InputError when it cannot.
+void WriteImageAtomic(const cv::Mat& image, const std::string& path);
+// Same for text.
+void WriteTextAtomic(const std::string& text, const std::string& path);
+
+// Depth frames in a folder (.png, .exr), sorted by name. Throws InputError if it is not a folder.
+std::vector<std::string> ListDepthFrames(const std::string& folder);
+
+}  // namespace floorbench

@@ -1,0 +1,206 @@
+#include "core/plane_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "core/depth_io.h"
+
+namespace floorbench {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+struct Sample {
+  float u, v, w;  // w = 1 / z
+};
+
+bool Plausible(const GroundPlane& p, const PlaneOptions& o) {
+  return std::isfinite(p.height_m) && p.height_m >= o.min_height_m &&
+         p.height_m <= o.max_height_m && p.pitch_deg >= o.min_pitch_deg &&
+         p.pitch_deg <= o.max_pitch_deg && std::abs(p.roll_deg) <= o.max_abs_roll_deg;
+}
+
+// Least squares of w = alpha u + beta v + gamma over the samples within tol of `model`.
+bool Refit(const std::vector<Sample>& samples, double tol, Eigen::Vector3d* model, int* inliers) {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const Sample& s : samples) {
+    const double r = (*model)[0] * s.u + (*model)[1] * s.v + (*model)[2] - s.w;
+    if (std::abs(r) > tol) continue;
+    const Eigen::Vector3d x(s.u, s.v, 1.0);
+    ata.noalias() += x * x.transpose();
+    atb.noalias() += x * s.w;
+    ++n;
+  }
+  *inliers = n;
+  if (n < 3) return false;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-14)) return false;
+  *model = ldlt.solve(atb);
+  return model->allFinite();
+}
+
+int CountInliers(const std::vector<Sample>& samples, const Eigen::Vector3d& m, double tol) {
+  int n = 0;
+  const float a = static_cast<float>(m[0]), b = static_cast<float>(m[1]),
+              c = static_cast<float>(m[2]), t = static_cast<float>(tol);
+  for (const Sample& s : samples) n += std::abs(a * s.u + b * s.v + c - s.w) <= t;
+  return n;
+}
+
+}  // namespace
+
+GroundPlane GroundPlane::FromInverseDepth(double alpha, double beta, double gamma,
+                                          const CameraIntrinsics& k) {
+  GroundPlane p;
+  p.alpha = alpha;
+  p.beta = beta;
+  p.gamma = gamma;
+  // 1/z = -(n . ray) / h with ray = ((u - cx)/fx, (v - cy)/fy, 1) and |n| = 1.
+  const Eigen::Vector3d scaled(alpha * k.fx, beta * k.fy, gamma + alpha * k.cx + beta * k.cy);
+  const double norm = scaled.norm();
+  p.height_m = norm > 0 ? 1.0 / norm : INFINITY;
+  p.up_in_camera = -scaled * p.height_m;
+  p.pitch_deg = std::asin(std::clamp(-p.up_in_camera.z(), -1.0, 1.0)) * kRadToDeg;
+  p.roll_deg = std::atan2(-p.up_in_camera.x(), -p.up_in_camera.y()) * kRadToDeg;
+  return p;
+}
+
+GroundPlane GroundPlane::FromPose(double height_m, double pitch_deg, double roll_deg,
+                                  const CameraIntrinsics& k) {
+  const double phi = pitch_deg / kRadToDeg, psi = roll_deg / kRadToDeg;
+  const Eigen::Vector3d n(-std::sin(psi) * std::cos(phi), -std::cos(psi) * std::cos(phi),
+                          -std::sin(phi));
+  // Inverse depth -(n . ray)/h expanded in u and v.
+  const double alpha = -n.x() / (height_m * k.fx), beta = -n.y() / (height_m * k.fy);
+  const double gamma = -(n.z() - n.x() * k.cx / k.fx - n.y() * k.cy / k.fy) / height_m;
+  return FromInverseDepth(alpha, beta, gamma, k);
+}
+
+void PlaneOptions::Check() const {
+  threshold.Check();
+  if (sample_stride_px < 1 || max_iterations < 1 || refine_iterations < 0 || min_inliers < 3) {
+    throw std::invalid_argument("PlaneOptions: stride, iterations and min_inliers out of range");
+  }
+  if (!(confidence > 0 && confidence < 1) || !(inlier_disparity_px > 0)) {
+    throw std::invalid_argument("PlaneOptions: confidence in (0, 1), inlier band > 0");
+  }
+  if (!(max_height_m > min_height_m) || !(max_pitch_deg > min_pitch_deg)) {
+    throw std::invalid_argument("PlaneOptions: empty height or pitch prior");
+  }
+}
+
+PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics& k,
+                                 const PlaneOptions& options) {
+  options.Check();
+  PlaneDetectionResult result;
+  std::vector<Sample> samples;
+  samples.reserve(depth.total() / (options.sample_stride_px * options.sample_stride_px) + 1);
+  for (int v = options.sample_stride_px / 2; v < depth.rows; v += options.sample_stride_px) {
+    for (int u = options.sample_stride_px / 2; u < depth.cols; u += options.sample_stride_px) {
+      const float z = depth(v, u);
+      if (z > 0.f) samples.push_back({static_cast<float>(u), static_cast<float>(v), 1.f / z});
+    }
+  }
+  result.samples = static_cast<int>(samples.size());
+  if (samples.empty() && CountValid(depth) == 0) {
+    MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
+    return result;
+  }
+  if (result.samples < options.min_inliers) {
+    MarkFailed(depth, Status::kTooFewPoints,
+               "only " + std::to_string(result.samples) + " valid samples for the plane fit",
+               &result);
+    return result;
+  }
+  const double fb = k.fx * options.threshold.sensor.baseline_m;
+  const double tol = options.inlier_disparity_px / fb;  // in inverse metres
+  std::mt19937 rng(options.seed);
+  std::uniform_int_distribution<int> pick(0, result.samples - 1);
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  int best_count = 0;
+  int needed = options.max_iterations;
+  for (int it = 0; it < std::min(needed, options.max_iterations); ++it) {
+    ++result.iterations;
+    const Sample &a = samples[pick(rng)], &b = samples[pick(rng)], &c = samples[pick(rng)];
+    Eigen::Matrix3d m;
+    m << a.u, a.v, 1, b.u, b.v, 1, c.u, c.v, 1;
+    // Nearly collinear triples give no plane worth scoring.
+    if (std::abs(m.determinant()) < 1.0) continue;
+    const Eigen::Vector3d model = m.partialPivLu().solve(Eigen::Vector3d(a.w, b.w, c.w));
+    if (!model.allFinite() || !Plausible(GroundPlane::FromInverseDepth(model[0], model[1],
+                                                                        model[2], k), options)) {
+      continue;
+    }
+    const int count = CountInliers(samples, model, tol);
+    if (count <= best_count) continue;
+    best_count = count;
+    best = model;
+    const double ratio = static_cast<double>(count) / result.samples;
+    const double miss = 1.0 - ratio * ratio * ratio;
+    needed = miss <= 0 ? 0
+                       : static_cast<int>(std::ceil(std::log(1 - options.confidence) /
+                                                    std::log(std::max(miss, 1e-12))));
+  }
+  if (best_count < options.min_inliers) {
+    MarkFailed(depth, Status::kNoGroundFound,
+               "no plausible ground plane (height, pitch and roll priors) with enough support",
+               &result);
+    return result;
+  }
+  int inliers = best_count;
+  for (int i = 0; i < options.refine_iterations; ++i) {
+    Eigen::Vector3d refined = best;
+    if (!Refit(samples, tol, &refined, &inliers)) break;
+    best = refined;
+  }
+  result.plane = GroundPlane::FromInverseDepth(best[0], best[1], best[2], k);
+  if (!Plausible(result.plane, options)) {
+    MarkFailed(depth, Status::kNoGroundFound, "the refined plane left the ground priors", &result);
+    return result;
+  }
+  double se = 0;
+  int n = 0;
+  for (const Sample& s : samples) {
+    const double r = best[0] * s.u + best[1] * s.v + best[2] - s.w;
+    if (std::abs(r) <= tol) se += r * r, ++n;
+  }
+  result.inliers = n;
+  result.fit_rms = n > 0 ? std::sqrt(se / n) * fb : 0;
+  result.reliable = result.fit_rms <= options.reliable_rms_px;
+
+  // Height above the plane of the point at depth z along pixel (u, v): h (1 - z s), s = 1/z_ground.
+  const double h = result.plane.height_m;
+  const bool constant = options.threshold.mode == ThresholdMode::kConstant;
+  const double floor_m = options.threshold.floor_m;
+  const double step_coeff = options.threshold.steps / (options.threshold.sensor.disparity_subpixel *
+                                                       k.fy * options.threshold.sensor.baseline_m);
+  result.labels.create(depth.rows, depth.cols);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth.ptr<float>(v);
+    std::uint8_t* out = result.labels.ptr<std::uint8_t>(v);
+    const double row_s = best[1] * v + best[2];
+    for (int u = 0; u < depth.cols; ++u) {
+      const float value = z[u];
+      if (!(value > 0.f)) {
+        out[u] = 0;
+        continue;
+      }
+      const double s = best[0] * u + row_s;
+      // Band relative to h: T / h, or the depth band at z_ground = 1/s turned into height.
+      const double rel = constant ? options.threshold.constant / h
+                                  : (s > 0 ? floor_m * s + step_coeff / s : floor_m / h);
+      const double zs = value * s;
+      out[u] = zs < 1.0 - rel ? 2 : (zs > 1.0 + rel ? 3 : 1);
+    }
+  }
+  return result;
+}
+
+}  // namespace floorbench

@@ -1,0 +1,171 @@
+#include "core/roll_compensated.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "core/depth_io.h"
+
+namespace floorbench {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// Interval of t for which lo <= p + t * dp <= hi, intersected into [t0, t1].
+void ClipLine(double p, double dp, double lo, double hi, double* t0, double* t1) {
+  if (std::abs(dp) < 1e-12) {
+    if (p < lo || p > hi) *t1 = *t0 - 1;
+    return;
+  }
+  double a = (lo - p) / dp, b = (hi - p) / dp;
+  if (a > b) std::swap(a, b);
+  *t0 = std::max(*t0, a);
+  *t1 = std::min(*t1, b);
+}
+
+double ScoreAngle(const DepthImage& depth, const CameraIntrinsics& k, double theta, int stride,
+                  float z_min, float inv_bin, std::vector<std::uint16_t>& counts,
+                  std::vector<int>& touched) {
+  const double s = std::sin(theta), c = std::cos(theta);
+  const double half = 0.5 * std::hypot(depth.cols, depth.rows) + 1;
+  double score = 0;
+  for (double vr = -half; vr <= half; vr += stride) {
+    // Rotated row vr: pixel offsets (x, y) = (c t + s vr, -s t + c vr) for t along the row.
+    double t0 = -half, t1 = half;
+    ClipLine(s * vr + k.cx, c, 0.0, depth.cols - 1.0, &t0, &t1);
+    ClipLine(c * vr + k.cy, -s, 0.0, depth.rows - 1.0, &t0, &t1);
+    if (t1 < t0) continue;
+    int peak = 0;
+    touched.clear();
+    for (double t = std::ceil(t0 / stride) * stride; t <= t1; t += stride) {
+      const int u = static_cast<int>(c * t + s * vr + k.cx + 0.5);
+      const int v = static_cast<int>(-s * t + c * vr + k.cy + 0.5);
+      const float z = depth(std::clamp(v, 0, depth.rows - 1), std::clamp(u, 0, depth.cols - 1));
+      if (!(z > 0.f)) continue;
+      const int bin = static_cast<int>((z - z_min) * inv_bin);
+      if (counts[bin] == 0) touched.push_back(bin);
+      peak = std::max(peak, static_cast<int>(++counts[bin]));
+    }
+    for (int bin : touched) counts[bin] = 0;
+    score += peak;
+  }
+  return score;
+}
+
+}  // namespace
+
+void RollCompensatedOptions::Check() const {
+  pitch.Check();
+  if (!(angle_step_deg > 0) || !(max_angle_deg >= min_angle_deg)) {
+    throw std::invalid_argument("RollCompensatedOptions: need step > 0 and max >= min");
+  }
+  if (std::abs(min_angle_deg) > 89 || std::abs(max_angle_deg) > 89) {
+    throw std::invalid_argument("RollCompensatedOptions: angles must lie in (-90, 90) degrees");
+  }
+  if (!(histogram_bin_m > 0)) throw std::invalid_argument("histogram_bin_m must be > 0");
+  if (search_stride_px < 1) throw std::invalid_argument("search_stride_px must be >= 1");
+}
+
+RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                      const RollCompensatedOptions& options) {
+  options.Check();
+  RollSearch search;
+  double z_min_d = 0, z_max_d = 0;
+  cv::minMaxLoc(depth, &z_min_d, &z_max_d, nullptr, nullptr, depth > 0.f);
+  const float z_min = static_cast<float>(z_min_d);
+  const float inv_bin = static_cast<float>(1.0 / options.histogram_bin_m);
+  const int bins = static_cast<int>((z_max_d - z_min_d) * inv_bin) + 2;
+  std::vector<std::uint16_t> counts(bins, 0);
+  std::vector<int> touched;
+  touched.reserve(bins);
+  const int steps =
+      static_cast<int>(std::floor((options.max_angle_deg - options.min_angle_deg) /
+                                      options.angle_step_deg + 1e-9)) + 1;
+  int best = 0;
+  for (int i = 0; i < steps; ++i) {
+    const double deg = options.min_angle_deg + i * options.angle_step_deg;
+    search.angles_deg.push_back(deg);
+    search.scores.push_back(ScoreAngle(depth, intrinsics, deg * kDegToRad,
+                                       options.search_stride_px, z_min, inv_bin, counts, touched));
+    if (search.scores[i] > search.scores[best]) best = i;
+  }
+  search.best_deg = search.angles_deg[best];
+  if (options.refine && best > 0 && best + 1 < steps) {
+    const double sm = search.scores[best - 1], s0 = search.scores[best], sp = search.scores[best + 1];
+    const double curvature = sm - 2 * s0 + sp;
+    if (curvature < 0) {
+      const double offset = std::clamp(0.5 * (sm - sp) / curvature, -0.5, 0.5);
+      search.best_deg += offset * options.angle_step_deg;
+    }
+  }
+  return search;
+}
+
+CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
+                                           const CameraIntrinsics& intrinsics,
+                                           const RollCompensatedOptions& options) {
+  options.Check();
+  CurveDetectionResult result;
+  if (CountValid(depth) == 0) {
+    MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
+    return result;
+  }
+  const RollSearch search = SearchRoll(depth, intrinsics, options);
+  result.roll_deg = search.best_deg;
+  const double s = std::sin(search.best_deg * kDegToRad), c = std::cos(search.best_deg * kDegToRad);
+
+  // Rotated rows cy + s x + c y, as integers from row_offset; the envelope is their maximum depth.
+  const double half = 0.5 * std::hypot(depth.cols, depth.rows) + 2;
+  Envelope envelope;
+  envelope.row_offset = static_cast<int>(std::floor(intrinsics.cy - half));
+  const int rows = static_cast<int>(2 * half) + 2;
+  envelope.value.assign(rows, 0.f);
+  std::vector<int> valid(rows, 0);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth.ptr<float>(v);
+    const double base = intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx -
+                        envelope.row_offset + 0.5;
+    for (int u = 0; u < depth.cols; ++u) {
+      if (!(z[u] > 0.f)) continue;
+      const int i = static_cast<int>(base + s * u);
+      envelope.value[i] = std::max(envelope.value[i], z[u]);
+      ++valid[i];
+    }
+  }
+  for (int i = 0; i < rows; ++i) {
+    if (valid[i] < options.pitch.min_valid_per_row) envelope.value[i] = 0.f;
+  }
+  AdoptEnvelopeFit(FitEnvelope(envelope, options.pitch), options.pitch, depth, &result);
+  if (!result.ok()) return result;
+
+  // Ground depth and band tabulated every quarter rotated row, then looked up per pixel.
+  constexpr int kSub = 4;
+  std::vector<float> lo(rows * kSub), hi(rows * kSub);
+  for (int j = 0; j < rows * kSub; ++j) {
+    const double row = envelope.row_offset + static_cast<double>(j) / kSub;
+    const double zg = result.curve(row);
+    const double band = options.pitch.threshold.DepthBand(zg, intrinsics.fy);
+    lo[j] = static_cast<float>(zg - band);
+    hi[j] = static_cast<float>(zg + band);
+  }
+  result.labels.create(depth.rows, depth.cols);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth.ptr<float>(v);
+    std::uint8_t* out = result.labels.ptr<std::uint8_t>(v);
+    const double base = kSub * (intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx -
+                                envelope.row_offset) + 0.5;
+    for (int u = 0; u < depth.cols; ++u) {
+      const float value = z[u];
+      if (!(value > 0.f)) {
+        out[u] = 0;
+        continue;
+      }
+      const int j = static_cast<int>(base + kSub * s * u);
+      out[u] = value < lo[j] ? 2 : (value > hi[j] ? 3 : 1);
+    }
+  }
+  return result;
+}
+
+}  // namespace floorbench

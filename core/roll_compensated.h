@@ -1,0 +1,40 @@
+// Kircali & Tek's A3: roll search by row-histogram peaks (eq. 2), then A2 on the rotated frame.
+#pragma once
+
+#include <vector>
+
+#include "core/curve_detectors.h"
+
+namespace floorbench {
+
+struct RollCompensatedOptions {
+  PitchCompensatedOptions pitch;  // A2, run in rotated rows
+  double min_angle_deg = -30.0;
+  double max_angle_deg = 30.0;
+  double angle_step_deg = 2.0;
+  double histogram_bin_m = 0.02;  // depth bin width of each row histogram
+  // Rows and samples along them are taken every this many pixels while scoring angles: the score
+  // needs the rows' histogram peaks, not every pixel, so no angle needs a full image warp.
+  int search_stride_px = 4;
+  // Parabolic interpolation of the score around the best angle, for a roll finer than the step.
+  bool refine = true;
+  void Check() const;
+};
+
+struct RollSearch {
+  std::vector<double> angles_deg;
+  std::vector<double> scores;  // sum over rotated rows of each row histogram's peak count
+  double best_deg = 0;
+};
+
+// Scores every angle of the set. Angle theta maps pixel offsets (x, y) from the principal point to
+// the rotated row coordinate cy + sin(theta) x + cos(theta) y; theta equals the camera's roll.
+RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                      const RollCompensatedOptions& options);
+
+// A3. result.roll_deg is the roll found; labels are per original pixel (no image is warped).
+CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
+                                           const CameraIntrinsics& intrinsics,
+                                           const RollCompensatedOptions& options = {});
+
+}  // namespace floorbench

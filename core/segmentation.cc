@@ -1,0 +1,40 @@
+#include "core/segmentation.h"
+
+#include <cmath>
+
+namespace floorbench {
+
+void MarkFailed(const DepthImage& depth, Status status, std::string message,
+                SegmentationResult* result) {
+  result->status = status;
+  result->message = std::move(message);
+  result->labels = LabelImage(depth.rows, depth.cols, ToByte(Label::kInvalid));
+  result->reliable = false;
+}
+
+void ClassifyByRowBounds(const DepthImage& depth, const std::vector<float>& lo,
+                         const std::vector<float>& hi, LabelImage* labels) {
+  labels->create(depth.rows, depth.cols);
+  for (int r = 0; r < depth.rows; ++r) {
+    const float* z = depth.ptr<float>(r);
+    std::uint8_t* out = labels->ptr<std::uint8_t>(r);
+    const float l = lo[r], h = hi[r];
+    for (int c = 0; c < depth.cols; ++c) {
+      const float v = z[c];
+      out[c] = !(v > 0.f) ? 0 : (v < l ? 2 : (v > h ? 3 : 1));
+    }
+  }
+}
+
+void ClassifyByRow(const DepthImage& depth, const std::vector<float>& ground_by_row,
+                   const ThresholdOptions& threshold, double focal_px, LabelImage* labels) {
+  std::vector<float> lo(depth.rows), hi(depth.rows);
+  for (int r = 0; r < depth.rows; ++r) {
+    const double band = threshold.DepthBand(ground_by_row[r], focal_px);
+    lo[r] = static_cast<float>(ground_by_row[r] - band);
+    hi[r] = static_cast<float>(ground_by_row[r] + band);
+  }
+  ClassifyByRowBounds(depth, lo, hi, labels);
+}
+
+}  // namespace floorbench

@@ -1,0 +1,44 @@
+// What every ground detector returns, and the per-pixel classification they share.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/threshold.h"
+#include "core/types.h"
+
+namespace floorbench {
+
+struct SegmentationResult {
+  Status status = Status::kOk;
+  std::string message;
+  LabelImage labels;     // same size as the input; all kInvalid when status is not kOk
+  double fit_rms = 0;    // RMS error of the model fit, in the model's unit (see each method)
+  bool reliable = true;  // fit_rms within the method's bound
+  bool ok() const { return status == Status::kOk; }
+};
+
+// Sets status, message and an all-invalid label image of the frame's size.
+void MarkFailed(const DepthImage& depth, Status status, std::string message,
+                SegmentationResult* result);
+
+// Classifies pixel depth z against ground depth z_ground with half-width band: ground within it,
+// obstacle when closer, drop-off when farther. Invalid depth (<= 0) stays kInvalid.
+inline Label ClassifyDepth(float z, float z_ground, float band) {
+  if (!(z > 0.f)) return Label::kInvalid;
+  if (z < z_ground - band) return Label::kObstacle;
+  if (z > z_ground + band) return Label::kDropOff;
+  return Label::kGround;
+}
+
+// Per row r: obstacle when z < lo[r], drop-off when z > hi[r], ground between.
+void ClassifyByRowBounds(const DepthImage& depth, const std::vector<float>& lo,
+                         const std::vector<float>& hi, LabelImage* labels);
+
+// A1/A2: ground depth depends on the row only; ground_by_row has one entry per image row.
+void ClassifyByRow(const DepthImage& depth, const std::vector<float>& ground_by_row,
+                   const ThresholdOptions& threshold, double focal_px, LabelImage* labels);
+
+
+}  // namespace floorbench

@@ -1,0 +1,45 @@
+// Shared types of floorbench's core: label encoding, statuses, errors.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include <opencv2/core.hpp>
+
+namespace floorbench {
+
+// Depth frames are CV_32F metres with 0 meaning "no reading"; rows count from the top.
+using DepthImage = cv::Mat1f;
+// Label images are CV_8U with the values of Label.
+using LabelImage = cv::Mat1b;
+
+enum class Label : std::uint8_t {
+  kInvalid = 0,   // no depth reading
+  kGround = 1,    // within the band around the ground model
+  kObstacle = 2,  // closer to the camera than the ground model
+  kDropOff = 3,   // farther than the ground model: holes, stairs down, table edges
+};
+
+constexpr std::uint8_t ToByte(Label label) { return static_cast<std::uint8_t>(label); }
+
+// Expected outcomes of a detector, reported in its result rather than thrown.
+enum class Status {
+  kOk,
+  kNoValidDepth,     // every pixel is invalid
+  kTooFewPoints,     // not enough valid data to fit a model
+  kFitFailed,        // the solver did not converge or returned a non-finite model
+  kNoGroundFound,    // no model consistent with a ground plane
+  kDegenerate,       // data present but geometrically degenerate
+};
+
+std::string_view StatusName(Status status);
+
+// I/O or user-input error at the boundary: the message names the file and the problem.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace floorbench

@@ -1,0 +1,184 @@
+#include "core/vdisparity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "core/depth_io.h"
+
+namespace floorbench {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+struct Line {
+  double slope = 0, intercept = 0, angle_deg = 0;  // column = slope * row + intercept, in bins
+  bool found = false;
+};
+
+// Weighted Hough transform over cells of the V-disparity image, normal angle in [min, max].
+Line HoughGroundLine(const cv::Mat1f& vd, const VDisparityOptions& o) {
+  const int angles = static_cast<int>((o.max_angle_deg - o.min_angle_deg) / o.angle_step_deg) + 1;
+  const double rho_max = std::hypot(vd.rows, vd.cols);
+  const int rhos = static_cast<int>(2 * rho_max / o.rho_step) + 1;
+  std::vector<double> cosines(angles), sines(angles);
+  for (int a = 0; a < angles; ++a) {
+    const double theta = (o.min_angle_deg + a * o.angle_step_deg) * kDegToRad;
+    cosines[a] = std::cos(theta);
+    sines[a] = std::sin(theta);
+  }
+  std::vector<float> acc(static_cast<size_t>(angles) * rhos, 0.f);
+  for (int v = 0; v < vd.rows; ++v) {
+    const float* row = vd.ptr<float>(v);
+    for (int x = 1; x < vd.cols; ++x) {  // column 0 holds disparities beyond the range
+      if (row[x] < o.min_cell_count) continue;
+      for (int a = 0; a < angles; ++a) {
+        const int r = static_cast<int>((x * cosines[a] + v * sines[a] + rho_max) / o.rho_step);
+        acc[static_cast<size_t>(a) * rhos + r] += row[x];
+      }
+    }
+  }
+  const auto best = std::max_element(acc.begin(), acc.end());
+  Line line;
+  if (*best <= 0.f) return line;
+  const int a = static_cast<int>((best - acc.begin()) / rhos);
+  const double rho = ((best - acc.begin()) % rhos + 0.5) * o.rho_step - rho_max;
+  // x cos + v sin = rho  ->  x = (rho - v sin) / cos; cos > 0 over the allowed angles.
+  if (std::abs(cosines[a]) < 1e-9) return line;
+  line.slope = -sines[a] / cosines[a];
+  line.intercept = rho / cosines[a];
+  line.angle_deg = o.min_angle_deg + a * o.angle_step_deg;
+  line.found = true;
+  return line;
+}
+
+// Weighted least squares x = m v + q over cells near the line; returns the RMS in bins.
+double RefineLine(const cv::Mat1f& vd, const VDisparityOptions& o, Line* line) {
+  double sw = 0, sv = 0, sx = 0, svv = 0, svx = 0;
+  auto accumulate = [&](bool fit) {
+    double se = 0, w_total = 0;
+    for (int v = 0; v < vd.rows; ++v) {
+      const float* row = vd.ptr<float>(v);
+      const double center = line->slope * v + line->intercept;
+      const int lo = std::max(1, static_cast<int>(std::floor(center - o.refine_band_bins)));
+      const int hi = std::min(vd.cols - 1, static_cast<int>(std::ceil(center + o.refine_band_bins)));
+      for (int x = lo; x <= hi; ++x) {
+        const double w = row[x];
+        if (w < o.min_cell_count) continue;
+        if (fit) {
+          sw += w, sv += w * v, sx += w * x, svv += w * v * v, svx += w * v * x;
+        } else {
+          se += w * (x - center) * (x - center), w_total += w;
+        }
+      }
+    }
+    return w_total > 0 ? std::sqrt(se / w_total) : 0.0;
+  };
+  if (o.refine) {
+    accumulate(true);
+    const double det = sw * svv - sv * sv;
+    if (sw > 0 && std::abs(det) > 1e-9 * sw * sw) {
+      line->slope = (sw * svx - sv * sx) / det;
+      line->intercept = (sx - line->slope * sv) / sw;
+    }
+  }
+  return accumulate(false);
+}
+
+}  // namespace
+
+void VDisparityOptions::Check() const {
+  threshold.Check();
+  if (disparity_bins < 0) throw std::invalid_argument("disparity_bins must be >= 0");
+  if (!(max_disparity_percentile > 0 && max_disparity_percentile <= 1)) {
+    throw std::invalid_argument("max_disparity_percentile must be in (0, 1]");
+  }
+  if (!(max_angle_deg > min_angle_deg) || !(angle_step_deg > 0) || !(rho_step > 0)) {
+    throw std::invalid_argument("VDisparityOptions: need max_angle > min_angle, steps > 0");
+  }
+  if (min_angle_deg <= -90 || max_angle_deg >= 90) {
+    throw std::invalid_argument("VDisparityOptions: Hough angles must lie in (-90, 90)");
+  }
+  if (!(refine_band_bins > 0) || !(reliable_rms_px > 0)) {
+    throw std::invalid_argument("VDisparityOptions: refine band and RMS bound must be > 0");
+  }
+}
+
+VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsics& intrinsics,
+                                  const VDisparityOptions& options) {
+  options.Check();
+  VDisparityResult result;
+  const double fb = intrinsics.fx * options.threshold.sensor.baseline_m;
+  // The disparity axis's extent comes from a high percentile, so one near object does not squash it.
+  std::vector<float> inverse;
+  inverse.reserve(depth.total() / 16);
+  for (int v = 0; v < depth.rows; v += 4) {
+    for (int u = 0; u < depth.cols; u += 4) {
+      if (depth(v, u) > 0.f) inverse.push_back(1.f / depth(v, u));
+    }
+  }
+  if (CountValid(depth) == 0) {
+    MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
+    return result;
+  }
+  if (inverse.size() < 16) {
+    MarkFailed(depth, Status::kTooFewPoints, "too few valid pixels for V-disparity", &result);
+    return result;
+  }
+  const size_t k = std::min(inverse.size() - 1,
+                            static_cast<size_t>(options.max_disparity_percentile * inverse.size()));
+  std::nth_element(inverse.begin(), inverse.begin() + k, inverse.end());
+  const double d_max = fb * inverse[k] * 1.05;
+  const int bins = options.disparity_bins > 0 ? options.disparity_bins : depth.rows;
+  result.bin_width_px = d_max / bins;
+  const float to_bin = static_cast<float>(fb / result.bin_width_px);
+
+  result.vdisparity = cv::Mat1f(depth.rows, bins, 0.f);
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth.ptr<float>(v);
+    float* hist = result.vdisparity.ptr<float>(v);
+    for (int u = 0; u < depth.cols; ++u) {
+      if (!(z[u] > 0.f)) continue;
+      const int x = static_cast<int>(to_bin / z[u] + 0.5f);
+      if (x < bins) hist[x] += 1.f;
+    }
+  }
+  Line line = HoughGroundLine(result.vdisparity, options);
+  if (!line.found) {
+    MarkFailed(depth, Status::kNoGroundFound, "no ground line in the Hough angle range", &result);
+    return result;
+  }
+  result.hough_angle_deg = line.angle_deg;
+  result.fit_rms = RefineLine(result.vdisparity, options, &line) * result.bin_width_px;
+  result.reliable = result.fit_rms <= options.reliable_rms_px;
+  result.slope_px = line.slope * result.bin_width_px;
+  result.intercept_px = line.intercept * result.bin_width_px;
+
+  // Per row: depth bounds of the ground band around z = f b / d(v).
+  std::vector<float> lo(depth.rows), hi(depth.rows);
+  const bool constant = options.threshold.mode == ThresholdMode::kConstant;
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int v = 0; v < depth.rows; ++v) {
+    const double d = result.slope_px * v + result.intercept_px;
+    if (d <= 0) {  // at or above the horizon no depth is ground
+      lo[v] = inf;
+      hi[v] = inf;
+      continue;
+    }
+    if (constant) {
+      const double t = options.threshold.constant;
+      lo[v] = static_cast<float>(fb / (d + t));
+      hi[v] = d > t ? static_cast<float>(fb / (d - t)) : inf;
+    } else {
+      const double zg = fb / d, band = options.threshold.DepthBand(zg, intrinsics.fx);
+      lo[v] = static_cast<float>(zg - band);
+      hi[v] = static_cast<float>(zg + band);
+    }
+  }
+  ClassifyByRowBounds(depth, lo, hi, &result.labels);
+  return result;
+}
+
+}  // namespace floorbench

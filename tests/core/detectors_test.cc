@@ -1,0 +1,174 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/curve_detectors.h"
+#include "core/depth_io.h"
+#include "core/plane_detector.h"
+#include "core/roll_compensated.h"
+#include "core/vdisparity.h"
+#include "tests/core/scenes.h"
+
+namespace floorbench {
+namespace {
+
+using test::Accuracy;
+using test::ClutteredRoom;
+using test::FloorOnly;
+
+const CameraIntrinsics kK = KinectV1DepthIntrinsics();
+
+struct Rig {
+  double height, pitch;
+};
+// Heights 0.3-1.2 m, pitches up to 45 degrees: the floor must fill enough of the view to be seen.
+const Rig kRigs[] = {{0.3, 20}, {0.5, 20}, {0.8, 30}, {1.2, 45}};
+
+CameraPose Pose(const Rig& rig, double roll = 0) {
+  CameraPose pose;
+  pose.height_m = rig.height;
+  pose.pitch_deg = rig.pitch;
+  pose.roll_deg = roll;
+  return pose;
+}
+
+DoubleExponential Calibrate(const CameraPose& pose) {
+  const CurveFitSummary fit =
+      CalibrateReferenceCurve(RenderAnalytic(FloorOnly(), pose, kK).depth);
+  EXPECT_TRUE(fit.ok()) << fit.message;
+  return fit.curve;
+}
+
+TEST(FixedPitch, SegmentsClutterAtFixedPitch) {
+  for (const Rig& rig : kRigs) {
+    const CameraPose pose = Pose(rig);
+    const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), pose, kK);
+    const CurveDetectionResult result = DetectFixedPitch(frame.depth, kK, Calibrate(pose));
+    ASSERT_TRUE(result.ok());
+    EXPECT_GE(Accuracy(result.labels, frame.labels), 0.99) << rig.height << " m, " << rig.pitch;
+  }
+}
+
+TEST(PitchCompensated, SegmentsClutterAtFixedPitch) {
+  for (const Rig& rig : kRigs) {
+    const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), Pose(rig), kK);
+    const CurveDetectionResult result = DetectPitchCompensated(frame.depth, kK);
+    ASSERT_TRUE(result.ok()) << result.message;
+    EXPECT_GE(Accuracy(result.labels, frame.labels), 0.99) << rig.height << " m, " << rig.pitch;
+    EXPECT_TRUE(result.reliable);
+  }
+}
+
+TEST(PitchCompensated, KeepsAccuracyWhenPitchChangesWhileFixedPitchDegrades) {
+  const Rig rig{0.6, 20};
+  const DoubleExponential reference = Calibrate(Pose(rig));
+  for (double delta : {-6.0, -3.0, 3.0, 6.0}) {
+    const AnalyticFrame frame =
+        RenderAnalytic(ClutteredRoom(), Pose({rig.height, rig.pitch + delta}), kK);
+    const double a1 = Accuracy(DetectFixedPitch(frame.depth, kK, reference).labels, frame.labels);
+    const CurveDetectionResult a2 = DetectPitchCompensated(frame.depth, kK);
+    ASSERT_TRUE(a2.ok());
+    const double a2_accuracy = Accuracy(a2.labels, frame.labels);
+    EXPECT_GE(a2_accuracy, 0.99) << delta;
+    EXPECT_LT(a1, a2_accuracy - 0.05) << "pitch change " << delta;
+  }
+}
+
+TEST(RollCompensated, FindsRollWithinStepAndBeatsPitchCompensated) {
+  const RollCompensatedOptions options;
+  for (double roll : {-25.0, -12.0, -5.0, 7.0, 16.0, 25.0}) {
+    const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), Pose({0.6, 25}, roll), kK);
+    const CurveDetectionResult a3 = DetectRollCompensated(frame.depth, kK, options);
+    ASSERT_TRUE(a3.ok()) << a3.message;
+    EXPECT_NEAR(a3.roll_deg, roll, options.angle_step_deg) << roll;
+    const double a3_accuracy = Accuracy(a3.labels, frame.labels);
+    const double a2_accuracy = Accuracy(DetectPitchCompensated(frame.depth, kK).labels, frame.labels);
+    EXPECT_GT(a3_accuracy, a2_accuracy) << roll;
+    EXPECT_GE(a3_accuracy, 0.97) << roll;
+  }
+}
+
+TEST(RollCompensated, NoRollStaysNearZero) {
+  const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), Pose({0.5, 20}), kK);
+  const CurveDetectionResult a3 = DetectRollCompensated(frame.depth, kK);
+  ASSERT_TRUE(a3.ok());
+  EXPECT_NEAR(a3.roll_deg, 0.0, 1.0);
+  EXPECT_GE(Accuracy(a3.labels, frame.labels), 0.99);
+}
+
+TEST(VDisparity, FindsGroundLineAndSegmentsFixedPitchFrames) {
+  for (const Rig& rig : kRigs) {
+    const CameraPose pose = Pose(rig);
+    const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), pose, kK);
+    const VDisparityResult result = DetectVDisparity(frame.depth, kK);
+    ASSERT_TRUE(result.ok()) << result.message;
+    // Closed form ground disparity: d(v) = (b / h) ((v - cy) cos(pitch) + f sin(pitch)).
+    const double phi = rig.pitch * M_PI / 180, b = 0.075;
+    const double slope = b / rig.height * std::cos(phi);
+    const double intercept = b / rig.height * (kK.fy * std::sin(phi) - kK.cy * std::cos(phi));
+    for (double v : {300.0, 400.0, 470.0}) {
+      EXPECT_NEAR(result.slope_px * v + result.intercept_px, slope * v + intercept, 0.15)
+          << rig.height << " m, row " << v;
+    }
+    EXPECT_GE(Accuracy(result.labels, frame.labels), 0.95) << rig.height << " m, " << rig.pitch;
+  }
+}
+
+TEST(AllMethods, ObstaclesAndDropOffsAreLabelledAndInvalidStaysInvalid) {
+  AnalyticScene scene = ClutteredRoom();
+  scene.invalid_patches = {{100, 380, 50, 40}, {420, 300, 40, 30}};
+  const CameraPose pose = Pose({0.6, 25});
+  const AnalyticFrame frame = RenderAnalytic(scene, pose, kK);
+  const LabelImage a1 = DetectFixedPitch(frame.depth, kK, Calibrate(pose)).labels;
+  const LabelImage a2 = DetectPitchCompensated(frame.depth, kK).labels;
+  const LabelImage a3 = DetectRollCompensated(frame.depth, kK).labels;
+  const LabelImage vd = DetectVDisparity(frame.depth, kK).labels;
+  const LabelImage pl = DetectPlane(frame.depth, kK).labels;
+  for (const LabelImage* labels : {&a1, &a2, &a3, &vd, &pl}) {
+    const LabelScore score = ScoreLabels(*labels, frame.labels);
+    // Of the true obstacle and drop-off pixels, nearly all get their own label, not the other.
+    const double obstacle = static_cast<double>(score.confusion[2][2]) /
+                            (score.confusion[2][1] + score.confusion[2][2] + score.confusion[2][3]);
+    const double drop = static_cast<double>(score.confusion[3][3]) /
+                        (score.confusion[3][1] + score.confusion[3][2] + score.confusion[3][3]);
+    EXPECT_GE(obstacle, 0.95);
+    EXPECT_GE(drop, 0.90);
+    EXPECT_EQ(score.confusion[2][3], 0);
+    EXPECT_LE(score.confusion[3][2], score.confusion[3][3] / 50);
+    for (int v = 0; v < frame.depth.rows; ++v) {
+      for (int u = 0; u < frame.depth.cols; ++u) {
+        if (frame.depth(v, u) == 0.f) ASSERT_EQ((*labels)(v, u), 0) << u << "," << v;
+      }
+    }
+  }
+}
+
+TEST(AllMethods, AllInvalidFrameGivesStatusNotGround) {
+  const DepthImage empty(kK.height, kK.width, 0.f);
+  const DoubleExponential reference{1, -0.001, 1, -0.002};
+  const SegmentationResult results[] = {
+      DetectFixedPitch(empty, kK, reference), DetectPitchCompensated(empty, kK),
+      DetectRollCompensated(empty, kK), DetectVDisparity(empty, kK), DetectPlane(empty, kK)};
+  for (const SegmentationResult& r : results) {
+    EXPECT_EQ(r.status, Status::kNoValidDepth);
+    EXPECT_FALSE(r.message.empty());
+    EXPECT_EQ(cv::countNonZero(r.labels), 0);
+  }
+}
+
+TEST(AllMethods, DegenerateFramesGiveStatus) {
+  // A single valid row: no curve, no line, no plane can be fitted from it.
+  DepthImage one_row(kK.height, kK.width, 0.f);
+  one_row.row(300).setTo(2.0f);
+  EXPECT_FALSE(DetectPitchCompensated(one_row, kK).ok());
+  EXPECT_FALSE(DetectRollCompensated(one_row, kK).ok());
+  EXPECT_FALSE(DetectPlane(one_row, kK).ok());
+  // A wall filling the view is no ground for the plane method.
+  const DepthImage wall(kK.height, kK.width, 1.5f);
+  const PlaneDetectionResult plane = DetectPlane(wall, kK);
+  EXPECT_EQ(plane.status, Status::kNoGroundFound);
+  EXPECT_EQ(cv::countNonZero(plane.labels == 1), 0);
+}
+
+}  // namespace
+}  // namespace floorbench
