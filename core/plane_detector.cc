@@ -46,6 +46,16 @@ bool Refit(const std::vector<Sample>& samples, double tol, Eigen::Vector3d* mode
   return model->allFinite();
 }
 
+double InlierRms(const std::vector<Sample>& samples, const Eigen::Vector3d& m, double tol) {
+  double se = 0;
+  int n = 0;
+  for (const Sample& s : samples) {
+    const double r = m[0] * s.u + m[1] * s.v + m[2] - s.w;
+    if (std::abs(r) <= tol) se += r * r, ++n;
+  }
+  return n > 0 ? std::sqrt(se / n) : 0.0;
+}
+
 int CountInliers(const std::vector<Sample>& samples, const Eigen::Vector3d& m, double tol) {
   int n = 0;
   const float a = static_cast<float>(m[0]), b = static_cast<float>(m[1]),
@@ -88,7 +98,8 @@ void PlaneOptions::Check() const {
   if (sample_stride_px < 1 || max_iterations < 1 || refine_iterations < 0 || min_inliers < 3) {
     throw std::invalid_argument("PlaneOptions: stride, iterations and min_inliers out of range");
   }
-  if (!(confidence > 0 && confidence < 1) || !(inlier_disparity_px > 0)) {
+  if (!(confidence > 0 && confidence < 1) || !(inlier_disparity_px > 0) ||
+      !(refine_min_disparity_px > 0)) {
     throw std::invalid_argument("PlaneOptions: confidence in (0, 1), inlier band > 0");
   }
   if (!(max_height_m > min_height_m) || !(max_pitch_deg > min_pitch_deg)) {
@@ -155,24 +166,20 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
     return result;
   }
   int inliers = best_count;
+  double refine_tol = tol;
   for (int i = 0; i < options.refine_iterations; ++i) {
     Eigen::Vector3d refined = best;
-    if (!Refit(samples, tol, &refined, &inliers)) break;
+    if (!Refit(samples, refine_tol, &refined, &inliers) || inliers < options.min_inliers) break;
     best = refined;
+    refine_tol = std::max(options.refine_min_disparity_px / fb, 2.5 * InlierRms(samples, best, tol));
   }
   result.plane = GroundPlane::FromInverseDepth(best[0], best[1], best[2], k);
   if (!Plausible(result.plane, options)) {
     MarkFailed(depth, Status::kNoGroundFound, "the refined plane left the ground priors", &result);
     return result;
   }
-  double se = 0;
-  int n = 0;
-  for (const Sample& s : samples) {
-    const double r = best[0] * s.u + best[1] * s.v + best[2] - s.w;
-    if (std::abs(r) <= tol) se += r * r, ++n;
-  }
-  result.inliers = n;
-  result.fit_rms = n > 0 ? std::sqrt(se / n) * fb : 0;
+  result.inliers = CountInliers(samples, best, refine_tol);
+  result.fit_rms = InlierRms(samples, best, refine_tol) * fb;
   result.reliable = result.fit_rms <= options.reliable_rms_px;
 
   // Height above the plane of the point at depth z along pixel (u, v): h (1 - z s), s = 1/z_ground.

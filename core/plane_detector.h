@@ -34,7 +34,10 @@ struct PlaneOptions {
   int max_iterations = 300;   // RANSAC hypotheses at most
   double confidence = 0.999;  // adaptive stop
   double inlier_disparity_px = 0.5;  // inlier band in disparity pixels (f b |1/z - model|)
-  int refine_iterations = 3;
+  // Refinement keeps samples within max(refine_min_disparity_px, 2.5 x the current RMS), so box
+  // bases and pit rims that passed the RANSAC band drop out as the plane tightens.
+  int refine_iterations = 4;
+  double refine_min_disparity_px = 0.15;
   std::uint32_t seed = 1;
   // What a ground plane may look like from the robot's camera.
   double min_height_m = 0.05, max_height_m = 3.0;

@@ -21,8 +21,9 @@ struct ThresholdOptions {
   // plane (plane), pixels of disparity (V-disparity).
   double constant = 0.03;
   // Sensor-aware band, in metres of depth at ground depth z: floor_m + steps * z^2 / (8 f b).
-  double floor_m = 0.01;
-  double steps = 3.0;
+  // Two steps cover the rounding (half a step) plus about 3 sigma of Nguyen et al.'s axial noise.
+  double floor_m = 0.005;
+  double steps = 2.0;
   KinectGeometry sensor;
 
   void Check() const;
