@@ -186,7 +186,7 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
 
   ceres::Solver::Options solver_options;
   solver_options.max_num_iterations = options.max_iterations;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   solver_options.logging_type = ceres::SILENT;
   solver_options.num_threads = 1;
   solver_options.function_tolerance = 1e-10;
@@ -199,6 +199,7 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
   for (const Eigen::Vector4d& start : starts) {
     Eigen::Vector4d q = start;
     ceres::Problem::Options problem_options;
+    problem_options.disable_all_safety_checks = true;
     ceres::Problem problem(problem_options);
     for (size_t i = 0; i < data.x.size(); ++i) {
       // A robust loss must see the unweighted residual in metres; the weight scales the loss.
@@ -226,8 +227,8 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
       best = q;
       any = true;
     }
-    // A start that already fits to a tenth of a millimetre needs no second opinion.
-    if (residuals.rms < 1e-4) break;
+    // A start that fits most points to a centimetre needs no second opinion.
+    if (residuals.inlier_fraction >= 0.9 && residuals.inlier_rms < 0.01) break;
   }
   if (!any) {
     summary.status = Status::kFitFailed;

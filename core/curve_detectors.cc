@@ -40,6 +40,7 @@ void PitchCompensatedOptions::Check() const {
     throw std::invalid_argument("PitchCompensatedOptions: median_window must be odd and >= 1");
   }
   if (min_valid_per_row < 1) throw std::invalid_argument("min_valid_per_row must be >= 1");
+  if (max_fit_rows < 8) throw std::invalid_argument("max_fit_rows must be >= 8");
   if (plateau_tolerance_m < 0 || plateau_tolerance_fraction < 0 || !(reliable_rms_m > 0) ||
       !(reliable_inlier_fraction >= 0 && reliable_inlier_fraction <= 1)) {
     throw std::invalid_argument("PitchCompensatedOptions: tolerances must be >= 0");
@@ -115,7 +116,8 @@ EnvelopeFit FitEnvelope(const Envelope& envelope, const PitchCompensatedOptions&
     }
   }
   std::vector<double> rows, depths;
-  for (int i = cut; i < n; ++i) {
+  const int step = std::max(1, (n - cut + options.max_fit_rows - 1) / options.max_fit_rows);
+  for (int i = n - 1; i >= cut; i -= step) {
     if (smooth[i] > 0.f) {
       rows.push_back(i + envelope.row_offset);
       depths.push_back(smooth[i]);

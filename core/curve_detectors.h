@@ -47,6 +47,9 @@ struct PitchCompensatedOptions {
   // squares, the paper's choice (loss_scale_m = 0), bends the curve towards.
   CurveFitOptions fit = RobustFit(0.05);
   int median_window = 5;      // odd; smooths the depth envelope before the fit
+  // The smoothed envelope is fitted on at most this many evenly spaced rows: a smooth curve of
+  // four parameters gains nothing from 480 points, and the solver's time grows with them.
+  int max_fit_rows = 120;
   int min_valid_per_row = 4;  // rows with fewer valid pixels have no envelope value
   // The far-wall plateau starts at the first row, from the bottom, within this of the highest peak.
   double plateau_tolerance_m = 0.01;

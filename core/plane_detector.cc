@@ -1,6 +1,7 @@
 #include "core/plane_detector.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -189,22 +190,20 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
   const double step_coeff = options.threshold.steps / (options.threshold.sensor.disparity_subpixel *
                                                        k.fy * options.threshold.sensor.baseline_m);
   result.labels.create(depth.rows, depth.cols);
+  const float a = static_cast<float>(best[0]), fixed_rel = static_cast<float>(options.threshold.constant / h);
+  const float floor_f = static_cast<float>(floor_m), step_f = static_cast<float>(step_coeff);
   for (int v = 0; v < depth.rows; ++v) {
     const float* z = depth.ptr<float>(v);
     std::uint8_t* out = result.labels.ptr<std::uint8_t>(v);
-    const double row_s = best[1] * v + best[2];
+    const float row_s = static_cast<float>(best[1] * v + best[2]);
     for (int u = 0; u < depth.cols; ++u) {
-      const float value = z[u];
-      if (!(value > 0.f)) {
-        out[u] = 0;
-        continue;
-      }
-      const double s = best[0] * u + row_s;
-      // Band relative to h: T / h, or the depth band at z_ground = 1/s turned into height.
-      const double rel = constant ? options.threshold.constant / h
-                                  : (s > 0 ? floor_m * s + step_coeff / s : floor_m / h);
-      const double zs = value * s;
-      out[u] = zs < 1.0 - rel ? 2 : (zs > 1.0 + rel ? 3 : 1);
+      const float s = a * static_cast<float>(u) + row_s;
+      // Band relative to h: T / h, or the depth band at z_ground = 1/s turned into height; at or
+      // above the horizon (s <= 0) every point is above the plane.
+      const float rel = constant ? fixed_rel : (s > 0.f ? floor_f * s + step_f / s : 0.f);
+      const float zs = z[u] * s;
+      out[u] = static_cast<std::uint8_t>((z[u] > 0.f) *
+                                         (1 + (zs < 1.f - rel) + 2 * (s > 0.f && zs > 1.f + rel)));
     }
   }
   return result;

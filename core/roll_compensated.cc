@@ -24,26 +24,35 @@ void ClipLine(double p, double dp, double lo, double hi, double* t0, double* t1)
   *t1 = std::min(*t1, b);
 }
 
-double ScoreAngle(const DepthImage& depth, const CameraIntrinsics& k, double theta, int stride,
-                  float z_min, float inv_bin, std::vector<std::uint16_t>& counts,
-                  std::vector<int>& touched) {
+// Depth bin of every pixel, kNoBin where invalid, so scoring an angle reads one uint16 a sample.
+constexpr std::uint16_t kNoBin = 0xFFFF;
+
+double ScoreAngle(const cv::Mat_<std::uint16_t>& bins, const CameraIntrinsics& k, double theta,
+                  int stride, std::vector<std::uint16_t>& counts, std::vector<int>& touched) {
   const double s = std::sin(theta), c = std::cos(theta);
-  const double half = 0.5 * std::hypot(depth.cols, depth.rows) + 1;
+  const double half = 0.5 * std::hypot(bins.cols, bins.rows) + 1;
+  const int cols = bins.cols, last_row = bins.rows - 1;
+  const std::uint16_t* data = bins.ptr<std::uint16_t>(0);
   double score = 0;
   for (double vr = -half; vr <= half; vr += stride) {
     // Rotated row vr: pixel offsets (x, y) = (c t + s vr, -s t + c vr) for t along the row.
     double t0 = -half, t1 = half;
-    ClipLine(s * vr + k.cx, c, 0.0, depth.cols - 1.0, &t0, &t1);
-    ClipLine(c * vr + k.cy, -s, 0.0, depth.rows - 1.0, &t0, &t1);
+    ClipLine(s * vr + k.cx, c, 0.0, bins.cols - 1.0, &t0, &t1);
+    ClipLine(c * vr + k.cy, -s, 0.0, bins.rows - 1.0, &t0, &t1);
     if (t1 < t0) continue;
+    const double t_start = std::ceil(t0 / stride) * stride;
+    if (t_start > t1) continue;
+    const int samples = static_cast<int>(std::floor((t1 - t_start) / stride)) + 1;
+    // Offsets by half a pixel so truncation rounds; the clip keeps every sample inside.
+    float u = static_cast<float>(c * t_start + s * vr + k.cx + 0.5);
+    float v = static_cast<float>(-s * t_start + c * vr + k.cy + 0.5);
+    const float du = static_cast<float>(c * stride), dv = static_cast<float>(-s * stride);
     int peak = 0;
     touched.clear();
-    for (double t = std::ceil(t0 / stride) * stride; t <= t1; t += stride) {
-      const int u = static_cast<int>(c * t + s * vr + k.cx + 0.5);
-      const int v = static_cast<int>(-s * t + c * vr + k.cy + 0.5);
-      const float z = depth(std::clamp(v, 0, depth.rows - 1), std::clamp(u, 0, depth.cols - 1));
-      if (!(z > 0.f)) continue;
-      const int bin = static_cast<int>((z - z_min) * inv_bin);
+    for (int i = 0; i < samples; ++i, u += du, v += dv) {
+      const int row = std::min(static_cast<int>(v), last_row);
+      const std::uint16_t bin = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
+      if (bin == kNoBin) continue;
       if (counts[bin] == 0) touched.push_back(bin);
       peak = std::max(peak, static_cast<int>(++counts[bin]));
     }
@@ -64,7 +73,9 @@ void RollCompensatedOptions::Check() const {
     throw std::invalid_argument("RollCompensatedOptions: angles must lie in (-90, 90) degrees");
   }
   if (!(histogram_bin_m > 0)) throw std::invalid_argument("histogram_bin_m must be > 0");
-  if (search_stride_px < 1) throw std::invalid_argument("search_stride_px must be >= 1");
+  if (search_stride_px < 1 || coarse_stride_px < search_stride_px) {
+    throw std::invalid_argument("need 1 <= search_stride_px <= coarse_stride_px");
+  }
 }
 
 RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsics,
@@ -75,23 +86,46 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
   cv::minMaxLoc(depth, &z_min_d, &z_max_d, nullptr, nullptr, depth > 0.f);
   const float z_min = static_cast<float>(z_min_d);
   const float inv_bin = static_cast<float>(1.0 / options.histogram_bin_m);
-  const int bins = static_cast<int>((z_max_d - z_min_d) * inv_bin) + 2;
+  const int bins = std::min(static_cast<int>((z_max_d - z_min_d) * inv_bin) + 2, 0xFFFE);
+  cv::Mat_<std::uint16_t> bin_image(depth.size());
+  for (int v = 0; v < depth.rows; ++v) {
+    for (int u = 0; u < depth.cols; ++u) {
+      const float z = depth(v, u);
+      bin_image(v, u) = z > 0.f ? static_cast<std::uint16_t>(std::min<float>((z - z_min) * inv_bin,
+                                                                              bins - 1))
+                                : kNoBin;
+    }
+  }
   std::vector<std::uint16_t> counts(bins, 0);
   std::vector<int> touched;
   touched.reserve(bins);
   const int steps =
       static_cast<int>(std::floor((options.max_angle_deg - options.min_angle_deg) /
                                       options.angle_step_deg + 1e-9)) + 1;
+  auto score = [&](int i, int stride) {
+    return ScoreAngle(bin_image, intrinsics,
+                      (options.min_angle_deg + i * options.angle_step_deg) * kDegToRad, stride,
+                      counts, touched);
+  };
   int best = 0;
   for (int i = 0; i < steps; ++i) {
-    const double deg = options.min_angle_deg + i * options.angle_step_deg;
-    search.angles_deg.push_back(deg);
-    search.scores.push_back(ScoreAngle(depth, intrinsics, deg * kDegToRad,
-                                       options.search_stride_px, z_min, inv_bin, counts, touched));
+    search.angles_deg.push_back(options.min_angle_deg + i * options.angle_step_deg);
+    search.scores.push_back(score(i, options.coarse_stride_px));
     if (search.scores[i] > search.scores[best]) best = i;
   }
+  int fine_first = 0, fine_last = steps - 1;
+  if (options.coarse_stride_px != options.search_stride_px) {
+    // Only the best and its neighbours get fine scores, which the parabola below compares.
+    const int first = std::max(0, best - 1), last = std::min(steps - 1, best + 1);
+    for (int i = first; i <= last; ++i) search.scores[i] = score(i, options.search_stride_px);
+    for (int i = first; i <= last; ++i) {
+      if (search.scores[i] > search.scores[best]) best = i;
+    }
+    fine_first = first;
+    fine_last = last;
+  }
   search.best_deg = search.angles_deg[best];
-  if (options.refine && best > 0 && best + 1 < steps) {
+  if (options.refine && best > fine_first && best < fine_last) {
     const double sm = search.scores[best - 1], s0 = search.scores[best], sp = search.scores[best + 1];
     const double curvature = sm - 2 * s0 + sp;
     if (curvature < 0) {
@@ -122,11 +156,12 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   const int rows = static_cast<int>(2 * half) + 2;
   envelope.value.assign(rows, 0.f);
   std::vector<int> valid(rows, 0);
+  const int cols = depth.cols;
   for (int v = 0; v < depth.rows; ++v) {
     const float* z = depth.ptr<float>(v);
     const double base = intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx -
                         envelope.row_offset + 0.5;
-    for (int u = 0; u < depth.cols; ++u) {
+    for (int u = 0; u < cols; ++u) {
       if (!(z[u] > 0.f)) continue;
       const int i = static_cast<int>(base + s * u);
       envelope.value[i] = std::max(envelope.value[i], z[u]);
@@ -155,14 +190,10 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
     std::uint8_t* out = result.labels.ptr<std::uint8_t>(v);
     const double base = kSub * (intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx -
                                 envelope.row_offset) + 0.5;
-    for (int u = 0; u < depth.cols; ++u) {
+    for (int u = 0; u < cols; ++u) {
       const float value = z[u];
-      if (!(value > 0.f)) {
-        out[u] = 0;
-        continue;
-      }
       const int j = static_cast<int>(base + kSub * s * u);
-      out[u] = value < lo[j] ? 2 : (value > hi[j] ? 3 : 1);
+      out[u] = static_cast<std::uint8_t>((value > 0.f) * (1 + (value < lo[j]) + 2 * (value > hi[j])));
     }
   }
   return result;

@@ -15,13 +15,16 @@ void MarkFailed(const DepthImage& depth, Status status, std::string message,
 void ClassifyByRowBounds(const DepthImage& depth, const std::vector<float>& lo,
                          const std::vector<float>& hi, LabelImage* labels) {
   labels->create(depth.rows, depth.cols);
+  const int cols = depth.cols;  // a local: stores through uint8_t* would force reloads
   for (int r = 0; r < depth.rows; ++r) {
-    const float* z = depth.ptr<float>(r);
-    std::uint8_t* out = labels->ptr<std::uint8_t>(r);
+    const float* __restrict z = depth.ptr<float>(r);
+    std::uint8_t* __restrict out = labels->ptr<std::uint8_t>(r);
     const float l = lo[r], h = hi[r];
-    for (int c = 0; c < depth.cols; ++c) {
+    for (int c = 0; c < cols; ++c) {
       const float v = z[c];
-      out[c] = !(v > 0.f) ? 0 : (v < l ? 2 : (v > h ? 3 : 1));
+      // Branch-free so the compiler vectorises it: 0 invalid, 1 ground, 2 closer, 3 farther.
+      const int valid = v > 0.f, closer = v < l, farther = v > h;
+      out[c] = static_cast<std::uint8_t>(valid * (1 + closer + 2 * farther));
     }
   }
 }

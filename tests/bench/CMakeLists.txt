@@ -1,1 +1,1 @@
-
+floorbench_add_benchmark(depth_detectors SOURCES bench_depth_detectors.cc DEPS floorbench_core)

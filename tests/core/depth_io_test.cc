@@ -1,1 +1,262 @@
+#include "core/depth_io.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace floorbench {
+namespace {
+
+namespace fs = std::filesystem;
+
+const CameraIntrinsics kK = KinectV1DepthIntrinsics();
+
+class DepthIo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // OpenCV reads this once, at its first EXR use in the process.
+    ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 1);
+    dir_ = fs::temp_directory_path() /
+           ("floorbench_depth_io_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string Imwrite(const std::string& name, const cv::Mat& image) const {
+    EXPECT_TRUE(cv::imwrite(Path(name), image)) << name;
+    return Path(name);
+  }
+  std::string WriteText(const std::string& name, const std::string& text) const {
+    std::ofstream(Path(name), std::ios::binary) << text;
+    return Path(name);
+  }
+  std::vector<std::string> Entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  fs::path dir_;
+};
+
+// Expects `f` to throw InputError whose message names `path`.
+template <typename F>
+void ExpectInputError(F f, const std::string& path) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError for " << path;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+void ExpectReadDepthFails(const std::string& path) {
+  ExpectInputError([&] { ReadDepth(path); }, path);
+}
+
+cv::Mat1w Millimetres() {
+  cv::Mat1w mm(3, 4);
+  mm << 0, 1, 500, 1000, 1234, 4500, 65535, 0, 2000, 3001, 7, 42;
+  return mm;
+}
+
+TEST_F(DepthIo, PngMillimetresReadAsMetres) {
+  const cv::Mat1w mm = Millimetres();
+  const DepthImage depth = ReadDepth(Imwrite("mm.png", mm));
+  ASSERT_EQ(depth.type(), CV_32FC1);
+  ASSERT_EQ(depth.size(), mm.size());
+  for (int r = 0; r < mm.rows; ++r) {
+    for (int c = 0; c < mm.cols; ++c) {
+      EXPECT_FLOAT_EQ(depth(r, c), mm(r, c) / 1000.0f) << r << "," << c;
+    }
+  }
+  EXPECT_EQ(depth(0, 0), 0.f);
+  EXPECT_EQ(depth(1, 3), 0.f);
+  EXPECT_EQ(CountValid(depth), 10);
+}
+
+TEST_F(DepthIo, PngWithTumDepthScale) {
+  const cv::Mat1w counts = Millimetres();
+  const DepthImage depth = ReadDepth(Imwrite("tum.png", counts), DepthReadOptions{5000});
+  for (int r = 0; r < counts.rows; ++r) {
+    for (int c = 0; c < counts.cols; ++c) {
+      EXPECT_FLOAT_EQ(depth(r, c), counts(r, c) / 5000.0f) << r << "," << c;
+    }
+  }
+  EXPECT_THROW(ReadDepth(Path("tum.png"), DepthReadOptions{0}), InputError);
+  EXPECT_THROW(ReadDepth(Path("tum.png"), DepthReadOptions{-5}), InputError);
+}
+
+TEST_F(DepthIo, ExrInvalidValuesBecomeZero) {
+  const float inf = std::numeric_limits<float>::infinity();
+  cv::Mat1f metres(2, 4);
+  metres << 1.25f, std::nanf(""), inf, -inf, -0.5f, 0.f, 3.75f, 0.001f;
+  const DepthImage depth = ReadDepth(Imwrite("depth.exr", metres));
+  ASSERT_EQ(depth.size(), metres.size());
+  const float expected[] = {1.25f, 0.f, 0.f, 0.f, 0.f, 0.f, 3.75f, 0.001f};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(depth(i / 4, i % 4), expected[i]) << i;
+}
+
+TEST_F(DepthIo, UnreadableFilesThrowNamingTheFile) {
+  ExpectReadDepthFails(Path("missing.png"));
+
+  std::mt19937 rng(5);
+  std::string noise(4096, '\0');
+  for (char& ch : noise) ch = static_cast<char>(rng());
+  ExpectReadDepthFails(WriteText("noise.png", noise));
+  ExpectReadDepthFails(WriteText("noise.exr", noise));
+  ExpectReadDepthFails(WriteText("empty.png", ""));
+
+  // A real 16-bit PNG cut in half.
+  cv::Mat1w big(120, 160);
+  cv::randu(big, 0, 60000);
+  const std::string whole = Imwrite("whole.png", big);
+  const auto size = fs::file_size(whole);
+  ASSERT_GT(size, 1000u);
+  fs::copy_file(whole, Path("cut.png"));
+  fs::resize_file(Path("cut.png"), size / 2);
+  ExpectReadDepthFails(Path("cut.png"));
+}
+
+TEST_F(DepthIo, WrongImageKindsThrowNamingTheFile) {
+  ExpectReadDepthFails(Imwrite("eight_bit.png", cv::Mat1b(4, 4, std::uint8_t{100})));
+  ExpectReadDepthFails(Imwrite("rgb16.png", cv::Mat(4, 4, CV_16UC3, cv::Scalar(1000, 1000, 1000))));
+  ExpectReadDepthFails(Imwrite("depth.jpg", cv::Mat1b(8, 8, std::uint8_t{100})));
+  ExpectReadDepthFails(Imwrite("rgb.exr", cv::Mat(4, 4, CV_32FC3, cv::Scalar(1, 2, 3))));
+  fs::create_directory(Path("folder.png"));
+  ExpectReadDepthFails(Path("folder.png"));
+}
+
+TEST_F(DepthIo, CheckDepthSizeAgainstIntrinsics) {
+  EXPECT_NO_THROW(CheckDepthSize(DepthImage(480, 640, 0.f), kK, "f.png"));
+  ExpectInputError([] { CheckDepthSize(DepthImage(640, 480, 0.f), kK, "rotated.png"); },
+                   "rotated.png");
+  ExpectInputError([] { CheckDepthSize(DepthImage(240, 320, 0.f), kK, "half.png"); }, "half.png");
+}
+
+TEST_F(DepthIo, IntrinsicsRoundTripYamlAndJson) {
+  CameraIntrinsics k;
+  k.fx = 525.25;
+  k.fy = 524.125;
+  k.cx = 319.75;
+  k.cy = 241.0625;
+  k.width = 320;
+  k.height = 240;
+  for (const std::string name : {"camera.yaml", "camera.json"}) {
+    WriteIntrinsics(k, Path(name));
+    const CameraIntrinsics got = ReadIntrinsics(Path(name));
+    EXPECT_DOUBLE_EQ(got.fx, k.fx) << name;
+    EXPECT_DOUBLE_EQ(got.fy, k.fy) << name;
+    EXPECT_DOUBLE_EQ(got.cx, k.cx) << name;
+    EXPECT_DOUBLE_EQ(got.cy, k.cy) << name;
+    EXPECT_EQ(got.width, 320) << name;
+    EXPECT_EQ(got.height, 240) << name;
+  }
+}
+
+TEST_F(DepthIo, BadIntrinsicsThrowNamingTheFile) {
+  auto expect_bad = [](const std::string& path) {
+    ExpectInputError([&] { ReadIntrinsics(path); }, path);
+  };
+  expect_bad(Path("missing.yaml"));
+  expect_bad(WriteText("no_cy.json",
+                       R"({"fx": 580, "fy": 580, "cx": 319.5, "width": 640, "height": 480})"));
+  expect_bad(WriteText("zero_fx.json",
+                       R"({"fx": 0, "fy": 580, "cx": 319.5, "cy": 239.5, "width": 640,
+                           "height": 480})"));
+  expect_bad(WriteText("negative_fy.yaml",
+                       "%YAML:1.0\nfx: 580\nfy: -1\ncx: 319.5\ncy: 239.5\nwidth: 640\n"
+                       "height: 480\n"));
+  expect_bad(WriteText("text_fx.yaml",
+                       "%YAML:1.0\nfx: abc\nfy: 580\ncx: 319.5\ncy: 239.5\nwidth: 640\n"
+                       "height: 480\n"));
+  expect_bad(WriteText("garbage.yaml", "{{{ [[ : : not yaml ]\n\x01\x02"));
+  expect_bad(WriteText("garbage.json", "{\"fx\": [1, 2,,, }"));
+}
+
+TEST_F(DepthIo, ListDepthFramesSortsAndFilters) {
+  for (const char* name : {"b.png", "a.exr", "c.PNG", "notes.txt", ".hidden.png", "d.png.bak"}) {
+    WriteText(name, "x");
+  }
+  fs::create_directory(Path("sub.png"));
+  const std::vector<std::string> frames = ListDepthFrames(dir_.string());
+  EXPECT_EQ(frames, (std::vector<std::string>{Path("a.exr"), Path("b.png"), Path("c.PNG")}));
+  EXPECT_TRUE(ListDepthFrames(Path("sub.png")).empty());
+  ExpectInputError([&] { ListDepthFrames(Path("b.png")); }, Path("b.png"));
+  ExpectInputError([&] { ListDepthFrames(Path("nowhere")); }, Path("nowhere"));
+}
+
+TEST_F(DepthIo, WriteImageAtomicLeavesOnlyTheTarget) {
+  const cv::Mat1w image(6, 7, std::uint16_t{1234});
+  WriteImageAtomic(image, Path("out.png"));
+  EXPECT_EQ(Entries(), std::vector<std::string>{"out.png"});
+  WriteImageAtomic(image * 2, Path("out.png"));  // overwrite
+  EXPECT_EQ(Entries(), std::vector<std::string>{"out.png"});
+  const cv::Mat read = cv::imread(Path("out.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(read.type(), CV_16UC1);
+  EXPECT_EQ(cv::norm(read, cv::Mat(image * 2), cv::NORM_INF), 0.0);
+
+  const std::string nowhere = Path("no_such_folder/out.png");
+  ExpectInputError([&] { WriteImageAtomic(image, nowhere); }, nowhere);
+  ExpectInputError([&] { WriteImageAtomic(image, Path("out.unknownext")); },
+                   Path("out.unknownext"));
+  EXPECT_EQ(Entries(), std::vector<std::string>{"out.png"});
+}
+
+TEST_F(DepthIo, WriteTextAtomicLeavesOnlyTheTarget) {
+  WriteTextAtomic("hello\n", Path("a.txt"));
+  EXPECT_EQ(Entries(), std::vector<std::string>{"a.txt"});
+  std::ifstream in(Path("a.txt"));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "hello");
+  ExpectInputError([&] { WriteTextAtomic("x", Path("missing/a.txt")); }, Path("missing/a.txt"));
+}
+
+TEST_F(DepthIo, WriteDepthPngRoundTrips) {
+  DepthImage depth(48, 64);
+  cv::randu(depth, 0.3, 12.0);
+  depth(0, 0) = 0.f;
+  depth(0, 1) = 70.f;     // beyond 65.535 m: no reading
+  depth(0, 2) = -1.f;     // negative: no reading
+  depth(0, 3) = 65.5f;    // still representable
+  depth(0, 4) = 0.0004f;  // rounds to 0 mm: no reading
+  depth(0, 5) = std::nanf("");
+  WriteDepthPng(depth, Path("depth.png"));
+  EXPECT_EQ(Entries(), std::vector<std::string>{"depth.png"});
+  const DepthImage back = ReadDepth(Path("depth.png"));
+  ASSERT_EQ(back.size(), depth.size());
+  EXPECT_EQ(back(0, 0), 0.f);
+  EXPECT_EQ(back(0, 1), 0.f);
+  EXPECT_EQ(back(0, 2), 0.f);
+  EXPECT_NEAR(back(0, 3), 65.5f, 5e-4);
+  EXPECT_EQ(back(0, 4), 0.f);
+  EXPECT_EQ(back(0, 5), 0.f);
+  for (int r = 0; r < depth.rows; ++r) {
+    for (int c = r == 0 ? 6 : 0; c < depth.cols; ++c) {
+      ASSERT_NEAR(back(r, c), depth(r, c), 5e-4 + 1e-6) << r << "," << c;
+    }
+  }
+  // TUM scale: 0.2 mm counts.
+  WriteDepthPng(depth, Path("tum.png"), 5000);
+  const DepthImage tum = ReadDepth(Path("tum.png"), DepthReadOptions{5000});
+  EXPECT_NEAR(tum(10, 10), depth(10, 10), 1e-4 + 1e-6);
+  EXPECT_EQ(tum(0, 3), 0.f);  // 65.5 m is beyond 65535 / 5000 m
+}
+
+}  // namespace
+}  // namespace floorbench

@@ -1,0 +1,70 @@
+// Time per 640x480 frame of every depth detector, one core, on a noisy analytic frame.
+#include <benchmark/benchmark.h>
+
+#include "core/analytic_scene.h"
+#include "core/curve_detectors.h"
+#include "core/plane_detector.h"
+#include "core/roll_compensated.h"
+#include "core/vdisparity.h"
+
+namespace floorbench {
+namespace {
+
+const CameraIntrinsics kK = KinectV1DepthIntrinsics();
+
+DepthImage Frame(double roll_deg) {
+  CameraPose pose;
+  pose.height_m = 0.6;
+  pose.pitch_deg = 25;
+  pose.roll_deg = roll_deg;
+  AnalyticFrame frame = RenderAnalytic(DemoScene(), pose, kK);
+  AddKinectNoise({}, kK, &frame.depth);
+  return frame.depth;
+}
+
+void BM_FixedPitchA1(benchmark::State& state) {
+  const DepthImage depth = Frame(0);
+  CameraPose pose;
+  pose.height_m = 0.6;
+  pose.pitch_deg = 25;
+  const DoubleExponential reference =
+      CalibrateReferenceCurve(RenderAnalytic(AnalyticScene{}, pose, kK).depth).curve;
+  for (auto _ : state) benchmark::DoNotOptimize(DetectFixedPitch(depth, kK, reference));
+}
+BENCHMARK(BM_FixedPitchA1)->Unit(benchmark::kMillisecond);
+
+void BM_PitchCompensatedA2(benchmark::State& state) {
+  const DepthImage depth = Frame(0);
+  for (auto _ : state) benchmark::DoNotOptimize(DetectPitchCompensated(depth, kK));
+}
+BENCHMARK(BM_PitchCompensatedA2)->Unit(benchmark::kMillisecond);
+
+void BM_RollSearchOnly(benchmark::State& state) {
+  const DepthImage depth = Frame(12);
+  const RollCompensatedOptions options;
+  for (auto _ : state) benchmark::DoNotOptimize(SearchRoll(depth, kK, options));
+}
+BENCHMARK(BM_RollSearchOnly)->Unit(benchmark::kMillisecond);
+
+void BM_RollCompensatedA3(benchmark::State& state) {
+  const DepthImage depth = Frame(12);
+  for (auto _ : state) benchmark::DoNotOptimize(DetectRollCompensated(depth, kK));
+}
+BENCHMARK(BM_RollCompensatedA3)->Unit(benchmark::kMillisecond);
+
+void BM_VDisparity(benchmark::State& state) {
+  const DepthImage depth = Frame(0);
+  for (auto _ : state) benchmark::DoNotOptimize(DetectVDisparity(depth, kK));
+}
+BENCHMARK(BM_VDisparity)->Unit(benchmark::kMillisecond);
+
+void BM_InverseDepthPlane(benchmark::State& state) {
+  const DepthImage depth = Frame(12);
+  for (auto _ : state) benchmark::DoNotOptimize(DetectPlane(depth, kK));
+}
+BENCHMARK(BM_InverseDepthPlane)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace floorbench
+
+BENCHMARK_MAIN();

@@ -1,0 +1,130 @@
+// floorbench segment: one frame or a folder of frames through one detector.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "core/curve_detectors.h"
+#include "core/depth_io.h"
+#include "core/overlay.h"
+#include "tools/floorbench/commands.h"
+#include "tools/floorbench/methods.h"
+#include "tools/floorbench/progress.h"
+#include "tools/floorbench/staged_folder.h"
+
+namespace floorbench::cli {
+namespace {
+
+CameraIntrinsics LoadIntrinsics(const std::string& path) {
+  return path.empty() ? KinectV1DepthIntrinsics() : ReadIntrinsics(path);
+}
+
+// Reads and checks one frame: readable, the intrinsics' size, some valid depth.
+DepthImage LoadFrame(const std::string& path, const CameraIntrinsics& k, double depth_scale,
+                     bool explicit_intrinsics) {
+  const DepthImage depth = ReadDepth(path, DepthReadOptions{depth_scale});
+  if (depth.cols != k.width || depth.rows != k.height) {
+    CheckDepthSize(depth, k, explicit_intrinsics ? path : path + " (default Kinect v1; pass --intrinsics)");
+  }
+  if (CountValid(depth) == 0) throw InputError(path + ": no valid depth (every pixel is 0 or NaN)");
+  return depth;
+}
+
+MethodParameters Parameters(const SegmentArgs& args, const DepthImage* first_frame) {
+  MethodParameters p;
+  p.threshold = args.threshold;
+  if (!args.threshold_mode.empty()) p.threshold_mode = args.threshold_mode;
+  if (!args.reference.empty()) {
+    p.reference = ReadReferenceCurve(args.reference);
+    if (first_frame != nullptr && p.reference->height > 0 &&
+        p.reference->height != first_frame->rows) {
+      throw InputError(args.reference + ": reference was fitted on " +
+                       std::to_string(p.reference->height) + " rows, frames have " +
+                       std::to_string(first_frame->rows));
+    }
+  }
+  if (ParseMethod(args.method) == Method::kA1 && !p.reference) {
+    throw InputError("method a1 needs --reference REF.json (make one with floorbench calibrate)");
+  }
+  return p;
+}
+
+int SegmentFile(const SegmentArgs& args, const CameraIntrinsics& k) {
+  const DepthImage depth = LoadFrame(args.depth, k, args.depth_scale, !args.intrinsics.empty());
+  const MethodRun run = RunMethod(ParseMethod(args.method), depth, k, Parameters(args, &depth));
+  WriteImageAtomic(run.result.labels, args.labels);
+  if (!args.overlay.empty()) WriteImageAtomic(RenderOverlay(depth, run.result.labels), args.overlay);
+  nlohmann::json report = run.report;
+  report["file"] = args.depth;
+  std::cout << report.dump() << std::endl;
+  return run.result.ok() ? 0 : 1;
+}
+
+int SegmentFolder(const SegmentArgs& args, const CameraIntrinsics& k) {
+  const std::vector<std::string> frames = ListDepthFrames(args.depth);
+  if (frames.empty()) throw InputError(args.depth + ": no .png or .exr depth frames in this folder");
+  StagedFolder labels(args.labels);
+  std::optional<StagedFolder> overlays;
+  if (!args.overlay.empty()) overlays.emplace(args.overlay);
+  std::optional<MethodParameters> parameters;
+  const Method method = ParseMethod(args.method);
+  ProgressBar progress("segment " + args.method, static_cast<int>(frames.size()));
+  std::vector<std::string> lines;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const DepthImage depth = LoadFrame(frames[i], k, args.depth_scale, !args.intrinsics.empty());
+    if (!parameters) parameters = Parameters(args, &depth);
+    const MethodRun run = RunMethod(method, depth, k, *parameters);
+    const std::string name = std::filesystem::path(frames[i]).stem().string() + ".png";
+    WriteImageAtomic(run.result.labels, labels.Path(name));
+    if (overlays) WriteImageAtomic(RenderOverlay(depth, run.result.labels), overlays->Path(name));
+    nlohmann::json report = run.report;
+    report["file"] = frames[i];
+    lines.push_back(report.dump());
+    progress.Update(static_cast<int>(i + 1));
+  }
+  progress.Finish();
+  labels.Commit();
+  if (overlays) overlays->Commit();
+  for (const std::string& line : lines) std::cout << line << '\n';
+  std::cout.flush();
+  return 0;
+}
+
+}  // namespace
+
+int RunSegment(const SegmentArgs& args) {
+  const CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
+  DepthReadOptions{args.depth_scale}.Check();
+  if (std::filesystem::is_directory(args.depth)) return SegmentFolder(args, k);
+  return SegmentFile(args, k);
+}
+
+int RunCalibrate(const CalibrateArgs& args) {
+  const CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
+  const DepthImage depth = LoadFrame(args.depth, k, args.depth_scale, !args.intrinsics.empty());
+  if (args.loss_scale_m < 0) throw InputError("--loss must be >= 0");
+  CurveFitOptions options;
+  options.loss_scale_m = args.loss_scale_m;
+  const CurveFitSummary fit = CalibrateReferenceCurve(depth, options);
+  if (!fit.ok()) {
+    throw InputError(args.depth + ": reference curve fit failed (" +
+                     std::string(StatusName(fit.status)) + "): " + fit.message);
+  }
+  ReferenceCurve ref{fit.curve, fit.rms_m, depth.cols, depth.rows, args.depth};
+  WriteReferenceCurve(ref, args.out);
+  const nlohmann::json report = {
+      {"status", "ok"},
+      {"reference", args.out},
+      {"model",
+       {{"formula", "a*exp(b*row) + c*exp(d*row)"},
+        {"a", fit.curve.a},
+        {"b", fit.curve.b},
+        {"c", fit.curve.c},
+        {"d", fit.curve.d}}},
+      {"fit_rms_m", fit.rms_m},
+      {"pixels", fit.num_points},
+      {"iterations", fit.iterations}};
+  std::cout << report.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace floorbench::cli

@@ -1,0 +1,30 @@
+// The floorbench subcommands.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace floorbench::cli {
+
+struct SegmentArgs {
+  std::string method, depth, labels, overlay, intrinsics, reference, threshold_mode;
+  std::optional<double> threshold;
+  double depth_scale = 1000.0;
+};
+int RunSegment(const SegmentArgs& args);
+
+struct CalibrateArgs {
+  std::string depth, out, intrinsics;
+  double depth_scale = 1000.0;
+  double loss_scale_m = 0.05;
+};
+int RunCalibrate(const CalibrateArgs& args);
+
+struct DemoArgs {
+  std::string out = "demo_out";
+  int repeats = 20;
+  unsigned seed = 7;
+};
+int RunDemo(const DemoArgs& args);
+
+}  // namespace floorbench::cli

@@ -1,0 +1,86 @@
+// floorbench: ground-plane detection test bench. One binary, one subcommand per job.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "core/types.h"
+#include "tools/floorbench/commands.h"
+
+int main(int argc, char** argv) {
+  using namespace floorbench::cli;
+  CLI::App app{"floorbench: a simulation-backed test bench for ground-plane detection"};
+  app.require_subcommand(1);
+
+  DemoArgs demo;
+  CLI::App* demo_cmd = app.add_subcommand(
+      "demo", "Synthesise analytic depth frames, run every method, print accuracy and speed");
+  demo_cmd->add_option("--out", demo.out, "Folder for overlays and summary.json")
+      ->capture_default_str();
+  demo_cmd->add_option("--repeats", demo.repeats, "Timed runs per method")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  demo_cmd->add_option("--seed", demo.seed, "Noise seed")->capture_default_str();
+
+  CalibrateArgs calibrate;
+  CLI::App* calibrate_cmd = app.add_subcommand(
+      "calibrate", "Fit A1's reference ground curve to a ground-only depth frame");
+  calibrate_cmd->add_option("--depth", calibrate.depth, "Ground-only depth frame (PNG or EXR)")
+      ->required();
+  calibrate_cmd->add_option("--out", calibrate.out, "Reference curve to write (.json)")
+      ->required();
+  calibrate_cmd->add_option("--intrinsics", calibrate.intrinsics,
+                            "Camera intrinsics (OpenCV YAML/JSON); default Kinect v1");
+  calibrate_cmd->add_option("--depth-scale", calibrate.depth_scale,
+                            "PNG counts per metre (1000 = mm, 5000 = TUM)")
+      ->capture_default_str();
+  calibrate_cmd->add_option("--loss", calibrate.loss_scale_m,
+                            "Cauchy loss scale in metres; 0 = plain least squares")
+      ->capture_default_str();
+
+  SegmentArgs segment;
+  CLI::App* segment_cmd =
+      app.add_subcommand("segment", "Label a depth frame (or a folder of them) as ground, "
+                                    "obstacle and drop-off");
+  segment_cmd->add_option("--method", segment.method, "a1 | a2 | a3 | vdisp | plane")
+      ->required()
+      ->check(CLI::IsMember({"a1", "a2", "a3", "vdisp", "plane"}));
+  segment_cmd->add_option("--depth", segment.depth, "Depth frame (PNG/EXR) or folder of frames")
+      ->required();
+  segment_cmd->add_option("--labels", segment.labels,
+                          "Label PNG to write (a folder when --depth is a folder)")
+      ->required();
+  segment_cmd->add_option("--overlay", segment.overlay,
+                          "Colour overlay PNG to write (a folder when --depth is a folder)");
+  segment_cmd->add_option("--reference", segment.reference, "A1 reference curve (calibrate)");
+  segment_cmd->add_option("--threshold", segment.threshold,
+                          "Band half-width: m of depth (a1-a3), m of height (plane), px of "
+                          "disparity (vdisp)");
+  segment_cmd->add_option("--threshold-mode", segment.threshold_mode,
+                          "constant | sensor (default: sensor for plane, constant otherwise)")
+      ->check(CLI::IsMember({"constant", "sensor"}));
+  segment_cmd->add_option("--intrinsics", segment.intrinsics,
+                          "Camera intrinsics (OpenCV YAML/JSON); default Kinect v1");
+  segment_cmd->add_option("--depth-scale", segment.depth_scale,
+                          "PNG counts per metre (1000 = mm, 5000 = TUM)")
+      ->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (*demo_cmd) return RunDemo(demo);
+    if (*calibrate_cmd) return RunCalibrate(calibrate);
+    if (*segment_cmd) return RunSegment(segment);
+  } catch (const floorbench::InputError& e) {
+    std::fprintf(stderr, "floorbench: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "floorbench: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}
