@@ -113,26 +113,28 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
     search.scores.push_back(score(i, options.coarse_stride_px));
     if (search.scores[i] > search.scores[best]) best = i;
   }
-  int fine_first = 0, fine_last = steps - 1;
-  if (options.coarse_stride_px != options.search_stride_px) {
-    // Only the best and its neighbours get fine scores, which the parabola below compares.
-    const int first = std::max(0, best - 1), last = std::min(steps - 1, best + 1);
-    for (int i = first; i <= last; ++i) search.scores[i] = score(i, options.search_stride_px);
-    for (int i = first; i <= last; ++i) {
-      if (search.scores[i] > search.scores[best]) best = i;
-    }
-    fine_first = first;
-    fine_last = last;
-  }
   search.best_deg = search.angles_deg[best];
-  if (options.refine && best > fine_first && best < fine_last) {
-    const double sm = search.scores[best - 1], s0 = search.scores[best], sp = search.scores[best + 1];
-    const double curvature = sm - 2 * s0 + sp;
+  if (!options.refine) return search;
+  // A 1-degree residual roll moves the far image corners by 5 px of row, which is centimetres of
+  // depth: so the best angle is refined on a grid of a quarter step over its two neighbours.
+  const double fine_step = options.angle_step_deg / 4;
+  std::vector<double> fine(9);
+  int fi = 4;
+  for (int i = 0; i < 9; ++i) {
+    const double deg = search.best_deg + (i - 4) * fine_step;
+    fine[i] = ScoreAngle(bin_image, intrinsics, deg * kDegToRad, options.search_stride_px, counts,
+                         touched);
+    if (fine[i] > fine[fi]) fi = i;
+  }
+  double fine_best = search.best_deg + (fi - 4) * fine_step;
+  if (fi > 0 && fi < 8) {
+    const double curvature = fine[fi - 1] - 2 * fine[fi] + fine[fi + 1];
     if (curvature < 0) {
-      const double offset = std::clamp(0.5 * (sm - sp) / curvature, -0.5, 0.5);
-      search.best_deg += offset * options.angle_step_deg;
+      fine_best +=
+          std::clamp(0.5 * (fine[fi - 1] - fine[fi + 1]) / curvature, -0.5, 0.5) * fine_step;
     }
   }
+  search.best_deg = fine_best;
   return search;
 }
 

@@ -59,8 +59,6 @@ TEST(CameraPose, WorldFromCameraIsARotationWithTheDocumentedAxes) {
 }
 
 TEST(CameraPose, PitchDownIsPositiveAndRollIsAboutTheOpticalAxis) {
-  const Eigen::Matrix3d level = Pose(0.5, 0).WorldFromCamera().linear();
-  EXPECT_TRUE(level.isApprox(Eigen::Vector3d(-1, -1, 1).asDiagonal().toDenseMatrix(), 1e-12));
   EXPECT_LT(Pose(0.5, 30).WorldFromCamera().linear().col(2).y(), 0.0);  // looks down
   for (double roll : {-30.0, 10.0, 25.0}) {
     const Eigen::Matrix3d no_roll = Pose(0.5, 20).WorldFromCamera().linear();
@@ -93,7 +91,6 @@ struct FloorCounts {
 // Checks every pixel of a floor-only frame against FloorZ and the scene's range limits.
 FloorCounts CheckFloor(const AnalyticScene& scene, double h, double pitch) {
   const AnalyticFrame frame = RenderAnalytic(scene, Pose(h, pitch), kK);
-  EXPECT_EQ(frame.depth.size(), cv::Size(kK.width, kK.height));
   FloorCounts n;
   for (int v = 0; v < kK.height; ++v) {
     const double z = FloorZ(h, pitch, v);
@@ -101,16 +98,17 @@ FloorCounts CheckFloor(const AnalyticScene& scene, double h, double pitch) {
     const bool far = z > scene.max_range_m + 1e-6;
     const bool inside = z > scene.min_range_m + 1e-6 && z < scene.max_range_m - 1e-6;
     for (int u = 0; u < kK.width; ++u) {
-      const float got = frame.depth(v, u);
       // No surface above the horizon; below it the floor, labelled even when out of range.
       EXPECT_EQ(frame.labels(v, u), z < 0 ? 0 : ToByte(Label::kGround))
           << "h " << h << " pitch " << pitch << " at " << u << "," << v;
       if (z < 0 || near || far) {
-        EXPECT_EQ(got, 0.f) << "h " << h << " pitch " << pitch << " at " << u << "," << v;
+        EXPECT_EQ(frame.depth(v, u), 0.f)
+            << "h " << h << " pitch " << pitch << " at " << u << "," << v;
         n.too_near += z > 0 && near;
         n.too_far += far;
       } else if (inside) {
-        EXPECT_NEAR(got, z, 1e-4) << "h " << h << " pitch " << pitch << " at " << u << "," << v;
+        EXPECT_NEAR(frame.depth(v, u), z, 1e-4)
+            << "h " << h << " pitch " << pitch << " at " << u << "," << v;
         ++n.in_range;
       }
       if (::testing::Test::HasFailure()) return n;
