@@ -58,6 +58,7 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
 
 void WriteIntrinsics(const CameraIntrinsics& k, const std::string& path) {
   cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  if (!fs.isOpened()) throw InputError(path + ": cannot be written");
   fs << "fx" << k.fx << "fy" << k.fy << "cx" << k.cx << "cy" << k.cy << "width" << k.width
      << "height" << k.height;
 }

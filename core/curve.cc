@@ -168,7 +168,7 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
   if (summary.num_points < options.min_points || row_max - row_min < 3) {
     summary.status = Status::kTooFewPoints;
     summary.message = "curve fit needs at least " + std::to_string(options.min_points) +
-                      " points over 3 or more rows, got " + std::to_string(summary.num_points);
+                      " points spanning at least 4 rows, got " + std::to_string(summary.num_points);
     return summary;
   }
   // Rows to [0, 1]: e^(b x) with x in the hundreds makes the Jacobian's columns differ by 10^2.

@@ -1,9 +1,11 @@
 #include "core/depth_io.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -30,11 +32,22 @@ cv::Mat ReadRaw(const std::string& path) {
   // OpenCV reads EXR only when asked to (CVE-driven default); the flag is read once, lazily.
   ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   cv::Mat raw;
+  // libpng and OpenEXR print their own diagnostics on stderr; the InputError below says it once,
+  // with the file's name, so theirs are silenced for the call.
+  std::fflush(stderr);
+  const int saved = ::dup(STDERR_FILENO);
+  const int null_fd = ::open("/dev/null", O_WRONLY);
+  if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, STDERR_FILENO);
   try {
     raw = cv::imread(path, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception&) {
     raw.release();
   }
+  if (saved >= 0) {
+    ::dup2(saved, STDERR_FILENO);
+    ::close(saved);
+  }
+  if (null_fd >= 0) ::close(null_fd);
   if (raw.empty()) throw InputError(path + ": cannot be decoded as an image (corrupt or truncated)");
   return raw;
 }
