@@ -14,6 +14,10 @@ option(FLOORBENCH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FLOORBENCH_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 flags std::string concatenation with a false -Wrestrict at -O3 (GCC bug 105651).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)

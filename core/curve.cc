@@ -7,7 +7,7 @@
 #include <optional>
 
 #include <Eigen/Dense>
-#include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
 #include <opencv2/core.hpp>
 
 #include "core/depth_io.h"
@@ -15,29 +15,49 @@
 namespace floorbench {
 namespace {
 
-// One weighted residual sqrt(w) (a e^(bx) + c e^(dx) - y) with analytic derivatives.
-class CurveResidual : public ceres::SizedCostFunction<1, 4> {
- public:
-  CurveResidual(double x, double y, double sqrt_w) : x_(x), y_(y), sqrt_w_(sqrt_w) {}
-  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
-    const double* q = p[0];
-    const double eb = std::exp(q[1] * x_), ed = std::exp(q[3] * x_);
-    residual[0] = sqrt_w_ * (q[0] * eb + q[2] * ed - y_);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][0] = sqrt_w_ * eb;
-      jacobians[0][1] = sqrt_w_ * q[0] * x_ * eb;
-      jacobians[0][2] = sqrt_w_ * ed;
-      jacobians[0][3] = sqrt_w_ * q[2] * x_ * ed;
-    }
-    return std::isfinite(residual[0]);
-  }
-
- private:
-  double x_, y_, sqrt_w_;
-};
-
 struct Scaled {
   std::vector<double> x, y, w;
+};
+
+// Residuals of eq. 1 for Ceres' TinySolver: a small dense Levenberg-Marquardt without the
+// per-residual-block overhead of ceres::Problem, which dominated A2's time per frame. A Cauchy
+// loss rho(s) = c^2 log(1 + s / c^2) is folded into each residual as sign(r) sqrt(w rho(r^2)), so
+// the solver minimises sum_i w_i rho(r_i^2) exactly.
+struct CurveCost {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 4 };
+  const Scaled* data;
+  double loss_scale;
+
+  int NumResiduals() const { return static_cast<int>(data->x.size()); }
+
+  bool operator()(const double* q, double* residuals, double* jacobian) const {
+    const int n = NumResiduals();
+    const double c2 = loss_scale * loss_scale;
+    for (int i = 0; i < n; ++i) {
+      const double x = data->x[i], w = data->w[i];
+      const double eb = std::exp(q[1] * x), ed = std::exp(q[3] * x);
+      const double r = q[0] * eb + q[2] * ed - data->y[i];
+      double dres_dr = std::sqrt(w);
+      if (loss_scale > 0) {
+        const double rp = std::sqrt(w * c2 * std::log1p(r * r / c2));
+        residuals[i] = r >= 0 ? rp : -rp;
+        if (rp > 1e-150) dres_dr = w * std::abs(r) / (rp * (1 + r * r / c2));
+      } else {
+        residuals[i] = dres_dr * r;
+      }
+      if (jacobian != nullptr) {  // column-major n x 4
+        jacobian[i] = dres_dr * eb;
+        jacobian[n + i] = dres_dr * q[0] * x * eb;
+        jacobian[2 * n + i] = dres_dr * ed;
+        jacobian[3 * n + i] = dres_dr * q[2] * x * ed;
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!std::isfinite(residuals[i])) return false;
+    }
+    return true;
+  }
 };
 
 // Prony's method on the smooth model 1/(p + q x) sampled uniformly: the two real decay rates and
@@ -184,13 +204,12 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
     return summary;
   }
 
-  ceres::Solver::Options solver_options;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  solver_options.logging_type = ceres::SILENT;
-  solver_options.num_threads = 1;
-  solver_options.function_tolerance = 1e-10;
-  solver_options.parameter_tolerance = 1e-10;
+  ceres::TinySolver<CurveCost> solver;
+  solver.options.max_num_iterations = options.max_iterations;
+  solver.options.function_tolerance = 1e-10;
+  solver.options.parameter_tolerance = 1e-10;
+  solver.options.gradient_tolerance = 1e-12;
+  const CurveCost cost{&data, options.loss_scale_m};
 
   double best_rms = 1e300;
   Residuals best_residuals;
@@ -198,29 +217,12 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
   bool any = false;
   for (const Eigen::Vector4d& start : starts) {
     Eigen::Vector4d q = start;
-    ceres::Problem::Options problem_options;
-    problem_options.disable_all_safety_checks = true;
-    ceres::Problem problem(problem_options);
-    for (size_t i = 0; i < data.x.size(); ++i) {
-      // A robust loss must see the unweighted residual in metres; the weight scales the loss.
-      if (options.loss_scale_m > 0) {
-        problem.AddResidualBlock(
-            new CurveResidual(data.x[i], data.y[i], 1.0),
-            new ceres::ScaledLoss(new ceres::CauchyLoss(options.loss_scale_m), data.w[i],
-                                  ceres::TAKE_OWNERSHIP),
-            q.data());
-      } else {
-        problem.AddResidualBlock(new CurveResidual(data.x[i], data.y[i], std::sqrt(data.w[i])),
-                                 nullptr, q.data());
-      }
-    }
-    ceres::Solver::Summary ceres_summary;
-    ceres::Solve(solver_options, &problem, &ceres_summary);
-    if (!ceres_summary.IsSolutionUsable() || !q.allFinite()) continue;
+    const auto& solved = solver.Solve(cost, &q);
+    summary.iterations += solved.iterations;
+    if (!(solved.final_cost >= 0) || !std::isfinite(solved.final_cost) || !q.allFinite()) continue;
     const Residuals residuals = WeightedRms(data, q, 3 * options.loss_scale_m);
     // Starts compete on the robust cost when there is one, so outliers do not pick the winner.
-    const double rms = options.loss_scale_m > 0 ? ceres_summary.final_cost : residuals.rms;
-    summary.iterations += static_cast<int>(ceres_summary.iterations.size());
+    const double rms = options.loss_scale_m > 0 ? solved.final_cost : residuals.rms;
     if (rms < best_rms) {
       best_rms = rms;
       best_residuals = residuals;

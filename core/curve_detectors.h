@@ -24,7 +24,7 @@ CurveFitSummary CalibrateReferenceCurve(const DepthImage& ground_only,
                                         const CurveFitOptions& options = RobustFit(0.05));
 
 struct FixedPitchOptions {
-  ThresholdOptions threshold;  // constant 5 cm of depth by default
+  ThresholdOptions threshold;  // constant 3 cm of depth by default
   void Check() const { threshold.Check(); }
 };
 

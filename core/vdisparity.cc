@@ -32,7 +32,7 @@ Line HoughGroundLine(const cv::Mat1f& vd, const VDisparityOptions& o) {
   std::vector<float> acc(static_cast<size_t>(angles) * rhos, 0.f);
   for (int v = 0; v < vd.rows; ++v) {
     const float* row = vd.ptr<float>(v);
-    for (int x = 1; x < vd.cols; ++x) {  // column 0 holds disparities beyond the range
+    for (int x = 1; x < vd.cols; ++x) {  // column 0: disparity ~0, depth beyond any floor
       if (row[x] < o.min_cell_count) continue;
       for (int a = 0; a < angles; ++a) {
         const int r = static_cast<int>((x * cosines[a] + v * sines[a] + rho_max) / o.rho_step);
