@@ -12,8 +12,17 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(FLOORBENCH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FLOORBENCH_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# Researchers build where they run: the per-pixel loops vectorise to the machine's widest SIMD.
+option(FLOORBENCH_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(FLOORBENCH_NATIVE)
+  add_compile_options(-march=native)
+  # GCC 12 reports its own AVX-512 intrinsics (inlined from Eigen) as maybe-uninitialized.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
 # GCC 12 flags std::string concatenation with a false -Wrestrict at -O3 (GCC bug 105651).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)

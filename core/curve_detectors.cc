@@ -15,6 +15,33 @@ std::vector<float> CurveByRow(const DoubleExponential& curve, int rows) {
   return out;
 }
 
+// Row maximum and valid count in eight independent lanes, a form the compiler vectorises.
+float RowMaxAndCount(const float* __restrict z, int n, int* valid) {
+  constexpr int kLanes = 8;
+  float m[kLanes] = {};
+  int count[kLanes] = {};
+  int c = 0;
+  for (; c + kLanes <= n; c += kLanes) {
+    for (int k = 0; k < kLanes; ++k) {
+      const float v = z[c + k];
+      m[k] = v > m[k] ? v : m[k];
+      count[k] += v > 0.f;
+    }
+  }
+  float best = 0.f;
+  int total = 0;
+  for (; c < n; ++c) {
+    best = z[c] > best ? z[c] : best;
+    total += z[c] > 0.f;
+  }
+  for (int k = 0; k < kLanes; ++k) {
+    best = m[k] > best ? m[k] : best;
+    total += count[k];
+  }
+  *valid = total;
+  return best;
+}
+
 std::vector<float> MedianFilter(const std::vector<float>& in, int window) {
   std::vector<float> out(in.size(), 0.f);
   std::vector<float> buf;
@@ -154,13 +181,8 @@ CurveDetectionResult DetectPitchCompensated(const DepthImage& depth,
   envelope.value.assign(depth.rows, 0.f);
   int total_valid = 0;
   for (int r = 0; r < depth.rows; ++r) {
-    const float* z = depth.ptr<float>(r);
-    float m = 0.f;
     int valid = 0;
-    for (int c = 0; c < depth.cols; ++c) {
-      m = std::max(m, z[c]);
-      valid += z[c] > 0.f;
-    }
+    const float m = RowMaxAndCount(depth.ptr<float>(r), depth.cols, &valid);
     total_valid += valid;
     if (valid >= options.min_valid_per_row) envelope.value[r] = m;
   }

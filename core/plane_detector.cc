@@ -190,20 +190,35 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
   const double step_coeff = options.threshold.steps / (options.threshold.sensor.disparity_subpixel *
                                                        k.fy * options.threshold.sensor.baseline_m);
   result.labels.create(depth.rows, depth.cols);
-  const float a = static_cast<float>(best[0]), fixed_rel = static_cast<float>(options.threshold.constant / h);
+  const int cols = depth.cols;  // locals and __restrict let the compiler vectorise the loops
+  const float a = static_cast<float>(best[0]);
+  const float fixed_rel = static_cast<float>(options.threshold.constant / h);
   const float floor_f = static_cast<float>(floor_m), step_f = static_cast<float>(step_coeff);
   for (int v = 0; v < depth.rows; ++v) {
-    const float* z = depth.ptr<float>(v);
-    std::uint8_t* out = result.labels.ptr<std::uint8_t>(v);
+    const float* __restrict z = depth.ptr<float>(v);
+    std::uint8_t* __restrict out = result.labels.ptr<std::uint8_t>(v);
     const float row_s = static_cast<float>(best[1] * v + best[2]);
-    for (int u = 0; u < depth.cols; ++u) {
-      const float s = a * static_cast<float>(u) + row_s;
-      // Band relative to h: T / h, or the depth band at z_ground = 1/s turned into height; at or
-      // above the horizon (s <= 0) every point is above the plane.
-      const float rel = constant ? fixed_rel : (s > 0.f ? floor_f * s + step_f / s : 0.f);
-      const float zs = z[u] * s;
-      out[u] = static_cast<std::uint8_t>((z[u] > 0.f) *
-                                         (1 + (zs < 1.f - rel) + 2 * (s > 0.f && zs > 1.f + rel)));
+    // z s < 1 - rel: above the plane (obstacle); z s > 1 + rel: below it (drop-off). The band is
+    // T / h, or the depth band at z_ground = 1/s turned into height; at or above the horizon
+    // (s <= 0) every point is above the plane.
+    // Branch-free bodies, one per mode, so the compiler vectorises them.
+    if (constant) {
+      for (int u = 0; u < cols; ++u) {
+        const float s = a * static_cast<float>(u) + row_s;
+        const float zs = z[u] * s;
+        const int valid = z[u] > 0.f, above = zs < 1.f - fixed_rel;
+        const int below = (s > 0.f) & (zs > 1.f + fixed_rel);
+        out[u] = static_cast<std::uint8_t>(valid * (1 + above + 2 * below));
+      }
+    } else {
+      for (int u = 0; u < cols; ++u) {
+        const float s = a * static_cast<float>(u) + row_s;
+        const float rel = (floor_f * s + step_f / std::max(s, 1e-12f)) * static_cast<float>(s > 0.f);
+        const float zs = z[u] * s;
+        const int valid = z[u] > 0.f, above = zs < 1.f - rel;
+        const int below = (s > 0.f) & (zs > 1.f + rel);
+        out[u] = static_cast<std::uint8_t>(valid * (1 + above + 2 * below));
+      }
     }
   }
   return result;

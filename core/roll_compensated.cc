@@ -27,8 +27,17 @@ void ClipLine(double p, double dp, double lo, double hi, double* t0, double* t1)
 // Depth bin of every pixel, kNoBin where invalid, so scoring an angle reads one uint16 a sample.
 constexpr std::uint16_t kNoBin = 0xFFFF;
 
-double ScoreAngle(const cv::Mat_<std::uint16_t>& bins, const CameraIntrinsics& k, double theta,
-                  int stride, std::vector<std::uint16_t>& counts, std::vector<int>& touched) {
+// Depth bins of every `decimation`-th pixel; (cx, cy) is the principal point in grid pixels.
+struct BinGrid {
+  cv::Mat_<std::uint16_t> bins;
+  double cx = 0, cy = 0;
+  int decimation = 1;
+};
+
+double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
+                  std::vector<std::uint16_t>& counts, std::vector<int>& touched) {
+  const cv::Mat_<std::uint16_t>& bins = grid.bins;
+  const int stride = std::max(1, stride_px / grid.decimation);
   const double s = std::sin(theta), c = std::cos(theta);
   const double half = 0.5 * std::hypot(bins.cols, bins.rows) + 1;
   const int cols = bins.cols, last_row = bins.rows - 1;
@@ -37,29 +46,89 @@ double ScoreAngle(const cv::Mat_<std::uint16_t>& bins, const CameraIntrinsics& k
   for (double vr = -half; vr <= half; vr += stride) {
     // Rotated row vr: pixel offsets (x, y) = (c t + s vr, -s t + c vr) for t along the row.
     double t0 = -half, t1 = half;
-    ClipLine(s * vr + k.cx, c, 0.0, bins.cols - 1.0, &t0, &t1);
-    ClipLine(c * vr + k.cy, -s, 0.0, bins.rows - 1.0, &t0, &t1);
+    ClipLine(s * vr + grid.cx, c, 0.0, bins.cols - 1.0, &t0, &t1);
+    ClipLine(c * vr + grid.cy, -s, 0.0, bins.rows - 1.0, &t0, &t1);
     if (t1 < t0) continue;
     const double t_start = std::ceil(t0 / stride) * stride;
     if (t_start > t1) continue;
     const int samples = static_cast<int>(std::floor((t1 - t_start) / stride)) + 1;
     // Offsets by half a pixel so truncation rounds; the clip keeps every sample inside.
-    float u = static_cast<float>(c * t_start + s * vr + k.cx + 0.5);
-    float v = static_cast<float>(-s * t_start + c * vr + k.cy + 0.5);
+    float u = static_cast<float>(c * t_start + s * vr + grid.cx + 0.5);
+    float v = static_cast<float>(-s * t_start + c * vr + grid.cy + 0.5);
     const float du = static_cast<float>(c * stride), dv = static_cast<float>(-s * stride);
-    int peak = 0;
+    // Consecutive samples mostly share a bin: runs are counted in registers and added once, so
+    // the increments do not wait on each other through memory.
     touched.clear();
+    int current = -1, run = 0;
+    auto flush = [&] {
+      if (current < 0) return;
+      if (counts[current] == 0) touched.push_back(current);
+      counts[current] = static_cast<std::uint16_t>(counts[current] + run);
+    };
     for (int i = 0; i < samples; ++i, u += du, v += dv) {
       const int row = std::min(static_cast<int>(v), last_row);
       const std::uint16_t bin = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
       if (bin == kNoBin) continue;
-      if (counts[bin] == 0) touched.push_back(bin);
-      peak = std::max(peak, static_cast<int>(++counts[bin]));
+      if (bin == current) {
+        ++run;
+        continue;
+      }
+      flush();
+      current = bin;
+      run = 1;
     }
-    for (int bin : touched) counts[bin] = 0;
+    flush();
+    int peak = 0;
+    for (int bin : touched) {
+      peak = std::max(peak, static_cast<int>(counts[bin]));
+      counts[bin] = 0;
+    }
     score += peak;
   }
   return score;
+}
+
+// Scores every angle at once from a sparse point set: each point votes into the (rotated band,
+// depth bin) cell it falls in, bands `stride` pixels tall. Cheaper than sampling rotated rows, and
+// good enough to pick the best angle of the set; the refinement then samples 1-px rows.
+std::vector<double> CoarseScores(const BinGrid& grid, const std::vector<double>& angles_rad,
+                                 int stride_px, int bins) {
+  struct Point {
+    float x, y;
+    std::uint16_t bin;
+  };
+  std::vector<Point> points;
+  const int step = std::max(1, stride_px / grid.decimation);
+  for (int v = 0; v < grid.bins.rows; v += step) {
+    for (int u = 0; u < grid.bins.cols; u += step) {
+      const std::uint16_t bin = grid.bins(v, u);
+      if (bin != kNoBin) {
+        points.push_back({static_cast<float>((u - grid.cx) * grid.decimation),
+                          static_cast<float>((v - grid.cy) * grid.decimation), bin});
+      }
+    }
+  }
+  const double half = 0.5 * std::hypot(grid.bins.cols, grid.bins.rows) * grid.decimation + 1;
+  const int bands = static_cast<int>(2 * half / stride_px) + 2;
+  std::vector<std::uint16_t> table(static_cast<size_t>(bands) * bins);
+  std::vector<double> scores;
+  for (double theta : angles_rad) {
+    std::fill(table.begin(), table.end(), 0);
+    const float s = static_cast<float>(std::sin(theta) / stride_px);
+    const float c = static_cast<float>(std::cos(theta) / stride_px);
+    const float offset = static_cast<float>(half / stride_px);
+    for (const Point& p : points) {
+      const int band = static_cast<int>(s * p.x + c * p.y + offset);
+      ++table[static_cast<size_t>(band) * bins + p.bin];
+    }
+    double score = 0;
+    for (int b = 0; b < bands; ++b) {
+      const std::uint16_t* row = &table[static_cast<size_t>(b) * bins];
+      score += *std::max_element(row, row + bins);
+    }
+    scores.push_back(score);
+  }
+  return scores;
 }
 
 }  // namespace
@@ -87,13 +156,21 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
   const float z_min = static_cast<float>(z_min_d);
   const float inv_bin = static_cast<float>(1.0 / options.histogram_bin_m);
   const int bins = std::min(static_cast<int>((z_max_d - z_min_d) * inv_bin) + 2, 0xFFFE);
-  cv::Mat_<std::uint16_t> bin_image(depth.size());
-  for (int v = 0; v < depth.rows; ++v) {
-    for (int u = 0; u < depth.cols; ++u) {
-      const float z = depth(v, u);
-      bin_image(v, u) = z > 0.f ? static_cast<std::uint16_t>(std::min<float>((z - z_min) * inv_bin,
-                                                                              bins - 1))
-                                : kNoBin;
+  // Scoring samples every few pixels, so a grid decimated by 2 loses nothing and fits in cache.
+  BinGrid grid;
+  grid.decimation = options.search_stride_px % 2 == 0 ? 2 : 1;
+  grid.cx = intrinsics.cx / grid.decimation;
+  grid.cy = intrinsics.cy / grid.decimation;
+  grid.bins.create((depth.rows + grid.decimation - 1) / grid.decimation,
+                   (depth.cols + grid.decimation - 1) / grid.decimation);
+  for (int v = 0; v < grid.bins.rows; ++v) {
+    const float* z = depth.ptr<float>(v * grid.decimation);
+    std::uint16_t* out = grid.bins.ptr<std::uint16_t>(v);
+    for (int u = 0; u < grid.bins.cols; ++u) {
+      const float value = z[u * grid.decimation];
+      out[u] = value > 0.f ? static_cast<std::uint16_t>(
+                                 std::min<float>((value - z_min) * inv_bin, bins - 1))
+                           : kNoBin;
     }
   }
   std::vector<std::uint16_t> counts(bins, 0);
@@ -102,32 +179,29 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
   const int steps =
       static_cast<int>(std::floor((options.max_angle_deg - options.min_angle_deg) /
                                       options.angle_step_deg + 1e-9)) + 1;
-  auto score = [&](int i, int stride) {
-    return ScoreAngle(bin_image, intrinsics,
-                      (options.min_angle_deg + i * options.angle_step_deg) * kDegToRad, stride,
-                      counts, touched);
-  };
-  int best = 0;
+  std::vector<double> radians;
   for (int i = 0; i < steps; ++i) {
     search.angles_deg.push_back(options.min_angle_deg + i * options.angle_step_deg);
-    search.scores.push_back(score(i, options.coarse_stride_px));
-    if (search.scores[i] > search.scores[best]) best = i;
+    radians.push_back(search.angles_deg.back() * kDegToRad);
   }
+  search.scores = CoarseScores(grid, radians, options.coarse_stride_px, bins);
+  const int best = static_cast<int>(std::max_element(search.scores.begin(), search.scores.end()) -
+                                    search.scores.begin());
   search.best_deg = search.angles_deg[best];
   if (!options.refine) return search;
   // A 1-degree residual roll moves the far image corners by 5 px of row, which is centimetres of
   // depth: so the best angle is refined on a grid of a quarter step over its two neighbours.
   const double fine_step = options.angle_step_deg / 4;
-  std::vector<double> fine(9);
-  int fi = 4;
-  for (int i = 0; i < 9; ++i) {
-    const double deg = search.best_deg + (i - 4) * fine_step;
-    fine[i] = ScoreAngle(bin_image, intrinsics, deg * kDegToRad, options.search_stride_px, counts,
-                         touched);
+  constexpr int kFine = 5;  // the coarse winner is within half a step of the peak
+  std::vector<double> fine(kFine);
+  int fi = kFine / 2;
+  for (int i = 0; i < kFine; ++i) {
+    const double deg = search.best_deg + (i - kFine / 2) * fine_step;
+    fine[i] = ScoreAngle(grid, deg * kDegToRad, options.search_stride_px, counts, touched);
     if (fine[i] > fine[fi]) fi = i;
   }
-  double fine_best = search.best_deg + (fi - 4) * fine_step;
-  if (fi > 0 && fi < 8) {
+  double fine_best = search.best_deg + (fi - kFine / 2) * fine_step;
+  if (fi > 0 && fi < kFine - 1) {
     const double curvature = fine[fi - 1] - 2 * fine[fi] + fine[fi + 1];
     if (curvature < 0) {
       fine_best +=

@@ -16,8 +16,8 @@ struct RollCompensatedOptions {
   // Rows and samples along them are taken every this many pixels while scoring angles: the score
   // needs the rows' histogram peaks, not every pixel, so no angle needs a full image warp.
   int search_stride_px = 4;
-  // Every angle of the set is scored on this coarser grid; the refinement around the best one
-  // scores at search_stride_px.
+  // Every angle of the set is first scored from points every this many pixels voting into
+  // rotated bands this tall; the refinement around the best one samples 1-px rotated rows.
   int coarse_stride_px = 8;
   // Rescores a quarter-step grid over the best angle's neighbours and interpolates the peak: a
   // roll left over by the 2-degree step costs A2 tens of percent of accuracy.

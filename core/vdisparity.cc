@@ -136,13 +136,23 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
   const float to_bin = static_cast<float>(fb / result.bin_width_px);
 
   result.vdisparity = cv::Mat1f(depth.rows, bins, 0.f);
+  // Neighbouring pixels fall in the same bin: four interleaved counters break the chain of
+  // increments through one memory cell. Bin `bins` collects what lies beyond the axis.
+  constexpr int kLanes = 4;
+  std::vector<std::uint16_t> lanes(static_cast<size_t>(kLanes) * (bins + 1));
+  const int cols = depth.cols;
   for (int v = 0; v < depth.rows; ++v) {
-    const float* z = depth.ptr<float>(v);
-    float* hist = result.vdisparity.ptr<float>(v);
-    for (int u = 0; u < depth.cols; ++u) {
+    const float* __restrict z = depth.ptr<float>(v);
+    std::fill(lanes.begin(), lanes.end(), 0);
+    for (int u = 0; u < cols; ++u) {
       if (!(z[u] > 0.f)) continue;
-      const int x = static_cast<int>(to_bin / z[u] + 0.5f);
-      if (x < bins) hist[x] += 1.f;
+      const int x = std::min(static_cast<int>(to_bin / z[u] + 0.5f), bins);
+      ++lanes[(u & (kLanes - 1)) * (bins + 1) + x];
+    }
+    float* hist = result.vdisparity.ptr<float>(v);
+    for (int x = 0; x < bins; ++x) {
+      hist[x] = static_cast<float>(lanes[x] + lanes[(bins + 1) + x] + lanes[2 * (bins + 1) + x] +
+                                   lanes[3 * (bins + 1) + x]);
     }
   }
   Line line = HoughGroundLine(result.vdisparity, options);

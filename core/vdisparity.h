@@ -16,7 +16,7 @@ struct VDisparityOptions {
   // Hough normal angle range of the ground line (Matlab's convention), as in the depth paper.
   double min_angle_deg = -60.0;
   double max_angle_deg = -30.0;
-  double angle_step_deg = 0.5;
+  double angle_step_deg = 1.0;  // the least-squares refinement below recovers finer angles
   double rho_step = 1.0;
   int min_cell_count = 2;  // V-disparity cells with fewer pixels do not vote
   // Weighted least squares on the cells within this many columns of the Hough line.
