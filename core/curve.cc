@@ -167,7 +167,8 @@ void CurveFitOptions::Check() const {
 CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
                                      const std::vector<double>& depths,
                                      const std::vector<double>& weights,
-                                     const CurveFitOptions& options) {
+                                     const CurveFitOptions& options,
+                                     const DoubleExponential* initial) {
   options.Check();
   if (rows.size() != depths.size() || (!weights.empty() && weights.size() != rows.size())) {
     throw std::invalid_argument("FitDoubleExponential: rows, depths, weights differ in size");
@@ -196,6 +197,11 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
   for (double& x : data.x) x = (x - row_min) / scale;
 
   std::vector<Eigen::Vector4d> starts;
+  if (initial != nullptr && initial->IsFinite()) {
+    // Raw rows to scaled: a e^(b row) = [a e^(b row_min)] e^((b scale) x).
+    starts.emplace_back(initial->a * std::exp(initial->b * row_min), initial->b * scale,
+                        initial->c * std::exp(initial->d * row_min), initial->d * scale);
+  }
   if (auto guess = PronyInitialGuess(data)) starts.push_back(*guess);
   if (auto guess = LogLinearGuess(data)) starts.push_back(*guess);
   if (starts.empty()) {

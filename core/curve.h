@@ -38,10 +38,12 @@ struct CurveFitSummary {
 // Weighted least squares fit of rows -> depth (weights >= 0; empty = all 1). Rows are rescaled to
 // [0, 1] internally for conditioning, and the solver starts from Prony's method applied to the
 // inverse-depth line 1/z = p + q row, which is exact for a flat floor without roll.
+// A given `initial` curve is tried first (a refit starting from a curve it nearly matches).
 CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
                                      const std::vector<double>& depths,
                                      const std::vector<double>& weights,
-                                     const CurveFitOptions& options = {});
+                                     const CurveFitOptions& options = {},
+                                     const DoubleExponential* initial = nullptr);
 
 // Reference curve files (A1): OpenCV FileStorage JSON/YAML with a, b, c, d and fit statistics.
 struct ReferenceCurve {

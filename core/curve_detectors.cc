@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "core/depth_io.h"
@@ -13,6 +14,18 @@ std::vector<float> CurveByRow(const DoubleExponential& curve, int rows) {
   std::vector<float> out(rows);
   for (int r = 0; r < rows; ++r) out[r] = static_cast<float>(curve(r));
   return out;
+}
+
+// Narrows [t0, t1] to where 0 <= p + t dp <= hi.
+void ClipToRange(double p, double dp, double hi, double* t0, double* t1) {
+  if (std::abs(dp) < 1e-12) {
+    if (p < 0 || p > hi) *t1 = *t0 - 1;
+    return;
+  }
+  double a = -p / dp, b = (hi - p) / dp;
+  if (a > b) std::swap(a, b);
+  *t0 = std::max(*t0, a);
+  *t1 = std::min(*t1, b);
 }
 
 // Row maximum and valid count in eight independent lanes, a form the compiler vectorises.
@@ -68,6 +81,9 @@ void PitchCompensatedOptions::Check() const {
   }
   if (min_valid_per_row < 1) throw std::invalid_argument("min_valid_per_row must be >= 1");
   if (max_fit_rows < 8) throw std::invalid_argument("max_fit_rows must be >= 8");
+  if (!(refit_window_m > 0) || !(refit_window_steps >= 0)) {
+    throw std::invalid_argument("PitchCompensatedOptions: refit window must be positive");
+  }
   if (plateau_tolerance_m < 0 || plateau_tolerance_fraction < 0 || !(reliable_rms_m > 0) ||
       !(reliable_inlier_fraction >= 0 && reliable_inlier_fraction <= 1)) {
     throw std::invalid_argument("PitchCompensatedOptions: tolerances must be >= 0");
@@ -172,6 +188,45 @@ void AdoptEnvelopeFit(const EnvelopeFit& fit, const PitchCompensatedOptions& opt
                      fit.fit.inlier_fraction >= options.reliable_inlier_fraction;
 }
 
+void RefitOnGround(const DepthImage& depth, const CameraIntrinsics& k, double roll_deg,
+                   const PitchCompensatedOptions& options, CurveDetectionResult* result) {
+  const int first = result->first_row, last = result->last_row;
+  const int step = std::max(1, (last - first + options.max_fit_rows) / options.max_fit_rows);
+  const double q = options.threshold.sensor.QuantizationStep(1.0, k.fy);
+  const double s = std::sin(roll_deg * std::numbers::pi / 180);
+  const double c = std::cos(roll_deg * std::numbers::pi / 180);
+  std::vector<double> rows, medians;
+  std::vector<float> values;
+  for (int row = last; row >= first; row -= step) {
+    const double zg = result->curve(row);
+    const double w = options.refit_window_m + options.refit_window_steps * q * zg * zg;
+    const float lo = static_cast<float>(zg - w), hi = static_cast<float>(zg + w);
+    // Walk the rotated row: pixel (cx + c t + s vr, cy - s t + c vr), vr = row - cy.
+    const double vr = row - k.cy;
+    values.clear();
+    double t0 = -depth.cols - depth.rows, t1 = -t0;
+    ClipToRange(k.cx + s * vr, c, depth.cols - 1.0, &t0, &t1);
+    ClipToRange(k.cy + c * vr, -s, depth.rows - 1.0, &t0, &t1);
+    // Every 4th pixel: 160 samples put the median within a tenth of the noise of the row's.
+    for (int t = static_cast<int>(std::ceil(t0)); t <= t1; t += 4) {
+      const int u = static_cast<int>(k.cx + c * t + s * vr + 0.5);
+      const int v = static_cast<int>(k.cy - s * t + c * vr + 0.5);
+      const float z = depth(std::min(v, depth.rows - 1), std::min(u, depth.cols - 1));
+      if (z >= lo && z <= hi) values.push_back(z);
+    }
+    if (static_cast<int>(values.size()) < options.min_valid_per_row) continue;
+    // The median, not the mean: box bases and wall feet inside the window must not pull it.
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    rows.push_back(row);
+    medians.push_back(values[values.size() / 2]);
+  }
+  // Unweighted, as the envelope fit: weighting by pixel count would favour the near rows and push
+  // eq. 1's misfit of the flat floor to the far ones.
+  const CurveFitSummary refit =
+      FitDoubleExponential(rows, medians, {}, options.fit, &result->curve);
+  if (refit.ok()) result->curve = refit.curve;
+}
+
 CurveDetectionResult DetectPitchCompensated(const DepthImage& depth,
                                             const CameraIntrinsics& intrinsics,
                                             const PitchCompensatedOptions& options) {
@@ -192,6 +247,7 @@ CurveDetectionResult DetectPitchCompensated(const DepthImage& depth,
   }
   AdoptEnvelopeFit(FitEnvelope(envelope, options), options, depth, &result);
   if (!result.ok()) return result;
+  if (options.refit_on_ground) RefitOnGround(depth, intrinsics, 0.0, options, &result);
   ClassifyByRow(depth, CurveByRow(result.curve, depth.rows), options.threshold, intrinsics.fy,
                 &result.labels);
   return result;

@@ -58,6 +58,13 @@ struct PitchCompensatedOptions {
   // up at least this share of the fitted rows (plain least squares: all rows, RMS only).
   double reliable_rms_m = 0.03;
   double reliable_inlier_fraction = 0.6;
+  // Ours, on by default; false runs the paper's A2. The envelope is a row maximum, so sensor noise
+  // lifts it by about 3.5 sigma over 640 pixels (9 cm at 4 m on a Kinect). A second fit of eq. 1
+  // to each row's mean depth within refit_window_m + refit_window_steps z^2/(8 f b) of the first
+  // curve removes that bias.
+  bool refit_on_ground = true;
+  double refit_window_m = 0.03;
+  double refit_window_steps = 4.0;
   void Check() const;
 };
 
@@ -77,6 +84,12 @@ EnvelopeFit FitEnvelope(const Envelope& envelope, const PitchCompensatedOptions&
 // Copies an envelope fit into a detection result: status, curve, rms, reliability.
 void AdoptEnvelopeFit(const EnvelopeFit& fit, const PitchCompensatedOptions& options,
                       const DepthImage& depth, CurveDetectionResult* result);
+
+// The second fit of PitchCompensatedOptions::refit_on_ground, over rotated rows
+// cy + sin(roll) (u - cx) + cos(roll) (v - cy) (roll 0 for A2). Leaves `result` as it is when the
+// refit fails.
+void RefitOnGround(const DepthImage& depth, const CameraIntrinsics& intrinsics, double roll_deg,
+                   const PitchCompensatedOptions& options, CurveDetectionResult* result);
 
 // A2: the curve refitted every frame on the per-row maximum depth.
 CurveDetectionResult DetectPitchCompensated(const DepthImage& depth,

@@ -249,6 +249,9 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   }
   AdoptEnvelopeFit(FitEnvelope(envelope, options.pitch), options.pitch, depth, &result);
   if (!result.ok()) return result;
+  if (options.pitch.refit_on_ground) {
+    RefitOnGround(depth, intrinsics, search.best_deg, options.pitch, &result);
+  }
 
   // Ground depth and band tabulated every quarter rotated row, then looked up per pixel.
   constexpr int kSub = 4;

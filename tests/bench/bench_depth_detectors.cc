@@ -1,4 +1,7 @@
 // Time per 640x480 frame of every depth detector, one core, on a noisy analytic frame.
+#include <algorithm>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
 #include "core/analytic_scene.h"
@@ -11,6 +14,14 @@ namespace floorbench {
 namespace {
 
 const CameraIntrinsics kK = KinectV1DepthIntrinsics();
+
+// This machine shares its cores: the minimum over repetitions is the figure that repeats.
+void Configure(benchmark::internal::Benchmark* b) {
+  b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
+  b->ComputeStatistics("min", [](const std::vector<double>& v) {
+    return *std::min_element(v.begin(), v.end());
+  });
+}
 
 DepthImage Frame(double roll_deg) {
   CameraPose pose;
@@ -31,38 +42,38 @@ void BM_FixedPitchA1(benchmark::State& state) {
       CalibrateReferenceCurve(RenderAnalytic(AnalyticScene{}, pose, kK).depth).curve;
   for (auto _ : state) benchmark::DoNotOptimize(DetectFixedPitch(depth, kK, reference));
 }
-BENCHMARK(BM_FixedPitchA1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FixedPitchA1)->Apply(Configure);
 
 void BM_PitchCompensatedA2(benchmark::State& state) {
   const DepthImage depth = Frame(0);
   for (auto _ : state) benchmark::DoNotOptimize(DetectPitchCompensated(depth, kK));
 }
-BENCHMARK(BM_PitchCompensatedA2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PitchCompensatedA2)->Apply(Configure);
 
 void BM_RollSearchOnly(benchmark::State& state) {
   const DepthImage depth = Frame(12);
   const RollCompensatedOptions options;
   for (auto _ : state) benchmark::DoNotOptimize(SearchRoll(depth, kK, options));
 }
-BENCHMARK(BM_RollSearchOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RollSearchOnly)->Apply(Configure);
 
 void BM_RollCompensatedA3(benchmark::State& state) {
   const DepthImage depth = Frame(12);
   for (auto _ : state) benchmark::DoNotOptimize(DetectRollCompensated(depth, kK));
 }
-BENCHMARK(BM_RollCompensatedA3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RollCompensatedA3)->Apply(Configure);
 
 void BM_VDisparity(benchmark::State& state) {
   const DepthImage depth = Frame(0);
   for (auto _ : state) benchmark::DoNotOptimize(DetectVDisparity(depth, kK));
 }
-BENCHMARK(BM_VDisparity)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VDisparity)->Apply(Configure);
 
 void BM_InverseDepthPlane(benchmark::State& state) {
   const DepthImage depth = Frame(12);
   for (auto _ : state) benchmark::DoNotOptimize(DetectPlane(depth, kK));
 }
-BENCHMARK(BM_InverseDepthPlane)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InverseDepthPlane)->Apply(Configure);
 
 }  // namespace
 }  // namespace floorbench
