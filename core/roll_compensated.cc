@@ -59,25 +59,26 @@ double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
     // Consecutive samples mostly share a bin: runs are counted in registers and added once, so
     // the increments do not wait on each other through memory.
     touched.clear();
-    int current = -1, run = 0;
-    auto flush = [&] {
-      if (current < 0) return;
-      if (counts[current] == 0) touched.push_back(current);
-      counts[current] = static_cast<std::uint16_t>(counts[current] + run);
-    };
+    std::uint16_t* const hist = counts.data();
+    int current = kNoBin, run = 0;
     for (int i = 0; i < samples; ++i, u += du, v += dv) {
       const int row = std::min(static_cast<int>(v), last_row);
-      const std::uint16_t bin = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
-      if (bin == kNoBin) continue;
+      const int bin = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
       if (bin == current) {
         ++run;
         continue;
       }
-      flush();
+      if (current != kNoBin) {
+        if (hist[current] == 0) touched.push_back(current);
+        hist[current] = static_cast<std::uint16_t>(hist[current] + run);
+      }
       current = bin;
       run = 1;
     }
-    flush();
+    if (current != kNoBin) {
+      if (hist[current] == 0) touched.push_back(current);
+      hist[current] = static_cast<std::uint16_t>(hist[current] + run);
+    }
     int peak = 0;
     for (int bin : touched) {
       peak = std::max(peak, static_cast<int>(counts[bin]));
@@ -151,26 +152,30 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
                       const RollCompensatedOptions& options) {
   options.Check();
   RollSearch search;
-  double z_min_d = 0, z_max_d = 0;
-  cv::minMaxLoc(depth, &z_min_d, &z_max_d, nullptr, nullptr, depth > 0.f);
-  const float z_min = static_cast<float>(z_min_d);
-  const float inv_bin = static_cast<float>(1.0 / options.histogram_bin_m);
-  const int bins = std::min(static_cast<int>((z_max_d - z_min_d) * inv_bin) + 2, 0xFFFE);
   // Scoring samples every few pixels, so a grid decimated by 2 loses nothing and fits in cache.
   BinGrid grid;
   grid.decimation = options.search_stride_px % 2 == 0 ? 2 : 1;
   grid.cx = intrinsics.cx / grid.decimation;
   grid.cy = intrinsics.cy / grid.decimation;
-  grid.bins.create((depth.rows + grid.decimation - 1) / grid.decimation,
-                   (depth.cols + grid.decimation - 1) / grid.decimation);
-  for (int v = 0; v < grid.bins.rows; ++v) {
+  const int grid_rows = (depth.rows + grid.decimation - 1) / grid.decimation;
+  const int grid_cols = (depth.cols + grid.decimation - 1) / grid.decimation;
+  float z_max = 0.f;
+  for (int v = 0; v < grid_rows; ++v) {
+    const float* z = depth.ptr<float>(v * grid.decimation);
+    for (int u = 0; u < grid_cols; ++u) z_max = std::max(z_max, z[u * grid.decimation]);
+  }
+  // Bins count from 0 m, so bin edges do not move with the frame's nearest reading.
+  const float inv_bin = static_cast<float>(1.0 / options.histogram_bin_m);
+  const int bins = std::min(static_cast<int>(z_max * inv_bin) + 2, 0xFFFE);
+  grid.bins.create(grid_rows, grid_cols);
+  for (int v = 0; v < grid_rows; ++v) {
     const float* z = depth.ptr<float>(v * grid.decimation);
     std::uint16_t* out = grid.bins.ptr<std::uint16_t>(v);
-    for (int u = 0; u < grid.bins.cols; ++u) {
+    for (int u = 0; u < grid_cols; ++u) {
       const float value = z[u * grid.decimation];
-      out[u] = value > 0.f ? static_cast<std::uint16_t>(
-                                 std::min<float>((value - z_min) * inv_bin, bins - 1))
-                           : kNoBin;
+      out[u] = value > 0.f
+                   ? static_cast<std::uint16_t>(std::min<float>(value * inv_bin, bins - 1))
+                   : kNoBin;
     }
   }
   std::vector<std::uint16_t> counts(bins, 0);
@@ -237,12 +242,28 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
     const float* z = depth.ptr<float>(v);
     const double base = intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx -
                         envelope.row_offset + 0.5;
+    // Along an image row the rotated row changes every 1/|sin| pixels: runs are reduced in
+    // registers and stored once, not read back and written per pixel.
+    int current = -1, run = 0;
+    float run_max = 0.f;
+    auto flush = [&] {
+      if (current < 0) return;
+      envelope.value[current] = std::max(envelope.value[current], run_max);
+      valid[current] += run;
+    };
     for (int u = 0; u < cols; ++u) {
       if (!(z[u] > 0.f)) continue;
       const int i = static_cast<int>(base + s * u);
-      envelope.value[i] = std::max(envelope.value[i], z[u]);
-      ++valid[i];
+      if (i != current) {
+        flush();
+        current = i;
+        run = 0;
+        run_max = 0.f;
+      }
+      run_max = std::max(run_max, z[u]);
+      ++run;
     }
+    flush();
   }
   for (int i = 0; i < rows; ++i) {
     if (valid[i] < options.pitch.min_valid_per_row) envelope.value[i] = 0.f;
@@ -263,16 +284,37 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
     lo[j] = static_cast<float>(zg - band);
     hi[j] = static_cast<float>(zg + band);
   }
+  // Per image row the bounds vary smoothly with u: they are looked up every kKnot pixels and
+  // interpolated between, which keeps the per-pixel loops free of gathers (vectorised).
+  constexpr int kKnot = 16;
+  auto lookup = [&](const std::vector<float>& table, double x) {
+    const int k = std::clamp(static_cast<int>(x), 0, static_cast<int>(table.size()) - 2);
+    const float f = static_cast<float>(x - k);
+    return table[k] + f * (table[k + 1] - table[k]);
+  };
+  std::vector<float> row_lo(cols), row_hi(cols);
   result.labels.create(depth.rows, depth.cols);
   for (int v = 0; v < depth.rows; ++v) {
-    const float* z = depth.ptr<float>(v);
-    std::uint8_t* out = result.labels.ptr<std::uint8_t>(v);
-    const double base = kSub * (intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx -
-                                envelope.row_offset) + 0.5;
+    const double base =
+        kSub * (intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx - envelope.row_offset);
+    for (int u0 = 0; u0 < cols; u0 += kKnot) {
+      const int u1 = std::min(u0 + kKnot, cols - 1);
+      const float lo0 = lookup(lo, base + kSub * s * u0), lo1 = lookup(lo, base + kSub * s * u1);
+      const float hi0 = lookup(hi, base + kSub * s * u0), hi1 = lookup(hi, base + kSub * s * u1);
+      const float inv = u1 > u0 ? 1.f / static_cast<float>(u1 - u0) : 0.f;
+      for (int u = u0; u < std::min(u0 + kKnot, cols); ++u) {
+        const float f = static_cast<float>(u - u0) * inv;
+        row_lo[u] = lo0 + f * (lo1 - lo0);
+        row_hi[u] = hi0 + f * (hi1 - hi0);
+      }
+    }
+    const float* __restrict z = depth.ptr<float>(v);
+    std::uint8_t* __restrict out = result.labels.ptr<std::uint8_t>(v);
+    const float* __restrict l = row_lo.data();
+    const float* __restrict h = row_hi.data();
     for (int u = 0; u < cols; ++u) {
       const float value = z[u];
-      const int j = static_cast<int>(base + kSub * s * u);
-      out[u] = static_cast<std::uint8_t>((value > 0.f) * (1 + (value < lo[j]) + 2 * (value > hi[j])));
+      out[u] = static_cast<std::uint8_t>((value > 0.f) * (1 + (value < l[u]) + 2 * (value > h[u])));
     }
   }
   return result;
