@@ -141,14 +141,18 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
   constexpr int kLanes = 4;
   std::vector<std::uint16_t> lanes(static_cast<size_t>(kLanes) * (bins + 1));
   const int cols = depth.cols;
+  std::vector<std::int32_t> bin_of(cols);
   for (int v = 0; v < depth.rows; ++v) {
     const float* __restrict z = depth.ptr<float>(v);
-    std::fill(lanes.begin(), lanes.end(), 0);
+    std::int32_t* __restrict x = bin_of.data();
+    // Bins first, in a loop the compiler vectorises (divisions included); invalid -> `bins`.
+    const float last = static_cast<float>(bins);
     for (int u = 0; u < cols; ++u) {
-      if (!(z[u] > 0.f)) continue;
-      const int x = std::min(static_cast<int>(to_bin / z[u] + 0.5f), bins);
-      ++lanes[(u & (kLanes - 1)) * (bins + 1) + x];
+      const float zz = z[u] > 0.f ? z[u] : 1e-9f;  // invalid and NaN land past the last bin
+      x[u] = static_cast<std::int32_t>(std::min(to_bin / zz + 0.5f, last));
     }
+    std::fill(lanes.begin(), lanes.end(), 0);
+    for (int u = 0; u < cols; ++u) ++lanes[(u & (kLanes - 1)) * (bins + 1) + x[u]];
     float* hist = result.vdisparity.ptr<float>(v);
     for (int x = 0; x < bins; ++x) {
       hist[x] = static_cast<float>(lanes[x] + lanes[(bins + 1) + x] + lanes[2 * (bins + 1) + x] +
