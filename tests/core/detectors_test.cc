@@ -117,6 +117,48 @@ TEST(VDisparity, FindsGroundLineAndSegmentsFixedPitchFrames) {
   }
 }
 
+TEST(PitchCompensated, GroundRefitRemovesTheEnvelopeNoiseBias) {
+  // The row maximum of noisy depth sits above the floor; far floor then reads as obstacle.
+  AnalyticScene scene = DemoScene();
+  KinectNoiseOptions noise;
+  for (const Rig& rig : {Rig{0.6, 25}, Rig{0.8, 30}}) {
+    AnalyticFrame frame = RenderAnalytic(scene, Pose(rig), kK);
+    AddKinectNoise(noise, kK, &frame.depth);
+    ++noise.seed;
+    PitchCompensatedOptions paper;
+    paper.refit_on_ground = false;
+    const double without = Accuracy(DetectPitchCompensated(frame.depth, kK, paper).labels,
+                                    frame.labels);
+    const double with = Accuracy(DetectPitchCompensated(frame.depth, kK).labels, frame.labels);
+    EXPECT_GT(with, without + 0.02) << rig.height;
+    EXPECT_GE(with, 0.97) << rig.height;
+  }
+}
+
+TEST(RollCompensated, FindsRollOnNoisyFrames) {
+  KinectNoiseOptions noise;
+  for (double roll : {-18.0, -7.0, 11.0, 22.0}) {
+    AnalyticFrame frame = RenderAnalytic(DemoScene(), Pose({0.6, 25}, roll), kK);
+    AddKinectNoise(noise, kK, &frame.depth);
+    ++noise.seed;
+    const CurveDetectionResult a3 = DetectRollCompensated(frame.depth, kK);
+    ASSERT_TRUE(a3.ok()) << a3.message;
+    EXPECT_NEAR(a3.roll_deg, roll, 0.5) << roll;
+    EXPECT_GE(Accuracy(a3.labels, frame.labels), 0.96) << roll;
+  }
+}
+
+TEST(VDisparity, SegmentsNoisyFixedPitchFrames) {
+  KinectNoiseOptions noise;
+  for (const Rig& rig : kRigs) {
+    AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), Pose(rig), kK);
+    AddKinectNoise(noise, kK, &frame.depth);
+    const VDisparityResult result = DetectVDisparity(frame.depth, kK);
+    ASSERT_TRUE(result.ok()) << result.message;
+    EXPECT_GE(Accuracy(result.labels, frame.labels), 0.95) << rig.height << " m, " << rig.pitch;
+  }
+}
+
 TEST(AllMethods, ObstaclesAndDropOffsAreLabelledAndInvalidStaysInvalid) {
   AnalyticScene scene = ClutteredRoom();
   scene.invalid_patches = {{100, 380, 50, 40}, {420, 300, 40, 30}};
