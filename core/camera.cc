@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -9,7 +10,7 @@
 
 namespace floorbench {
 
-void CameraIntrinsics::Check(const std::string& source) const {
+void CameraIntrinsics::Check(const std::string& source, bool require_size) const {
   auto finite_positive = [](double x) { return std::isfinite(x) && x > 0.0; };
   if (!finite_positive(fx) || !finite_positive(fy)) {
     throw InputError(source + ": focal lengths fx, fy must be positive and finite");
@@ -17,6 +18,7 @@ void CameraIntrinsics::Check(const std::string& source) const {
   if (!std::isfinite(cx) || !std::isfinite(cy)) {
     throw InputError(source + ": principal point cx, cy must be finite");
   }
+  if (!require_size && width == 0 && height == 0) return;
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {
     throw InputError(source + ": width and height must be in 1..16384");
   }
@@ -33,26 +35,62 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
     throw InputError(path + ": cannot be parsed as OpenCV YAML/XML/JSON");
   }
   CameraIntrinsics k;
-  auto read_double = [&](const char* key, double& out) {
-    const cv::FileNode node = fs[key];
+  auto number = [&](const cv::FileNode& node, const std::string& key) {
     if (node.empty() || !(node.isReal() || node.isInt())) {
       throw InputError(path + ": missing or non-numeric key '" + key + "'");
     }
-    out = static_cast<double>(node);
+    return static_cast<double>(node);
   };
-  auto read_int = [&](const char* key, int& out) {
-    double value = 0;
-    read_double(key, value);
-    if (value != std::floor(value)) throw InputError(path + ": key '" + key + "' must be an integer");
-    out = static_cast<int>(value);
+  if (!fs["fx"].empty()) {
+    k.fx = number(fs["fx"], "fx");
+    k.fy = number(fs["fy"], "fy");
+    k.cx = number(fs["cx"], "cx");
+    k.cy = number(fs["cy"], "cy");
+  } else {
+    // A 3x3 camera matrix as OpenCV's calibration tools and ROS camera_info files write it.
+    const char* const matrix_keys[] = {"camera_matrix", "K", "IR_intrinsic_params"};
+    cv::FileNode node;
+    std::string key;
+    for (const char* name : matrix_keys) {
+      if (!fs[name].empty()) {
+        node = fs[name];
+        key = name;
+        break;
+      }
+    }
+    if (node.empty()) {
+      throw InputError(path + ": needs fx, fy, cx, cy or a 3x3 camera_matrix (or K)");
+    }
+    std::vector<double> m;
+    if (node.isMap() && !node["data"].empty() && node["data"].isSeq()) {
+      for (const cv::FileNode& value : node["data"]) m.push_back(number(value, key + ".data"));
+    } else {
+      cv::Mat mat;
+      try {
+        node >> mat;
+      } catch (const cv::Exception&) {
+        mat.release();
+      }
+      if (mat.total() == 9) mat.convertTo(mat, CV_64F), m.assign(mat.begin<double>(), mat.end<double>());
+    }
+    if (m.size() != 9) throw InputError(path + ": '" + key + "' is not a 3x3 matrix");
+    k.fx = m[0];
+    k.cx = m[2];
+    k.fy = m[4];
+    k.cy = m[5];
+  }
+  // Width and height may be absent; 0 then means "the size of the frames".
+  auto size = [&](const char* a, const char* b) {
+    const cv::FileNode node = !fs[a].empty() ? fs[a] : fs[b];
+    if (node.empty()) return 0;
+    const double value = number(node, !fs[a].empty() ? a : b);
+    if (value != std::floor(value)) throw InputError(path + ": '" + a + "' must be an integer");
+    return static_cast<int>(value);
   };
-  read_double("fx", k.fx);
-  read_double("fy", k.fy);
-  read_double("cx", k.cx);
-  read_double("cy", k.cy);
-  read_int("width", k.width);
-  read_int("height", k.height);
-  k.Check(path);
+  k.width = size("width", "image_width");
+  k.height = size("height", "image_height");
+  if ((k.width == 0) != (k.height == 0)) throw InputError(path + ": give both width and height");
+  k.Check(path, /*require_size=*/false);
   return k;
 }
 

@@ -15,8 +15,9 @@ struct CameraIntrinsics {
   int width = 640;
   int height = 480;
 
-  // Throws InputError naming `source` when a value is not usable.
-  void Check(const std::string& source = "intrinsics") const;
+  // Throws InputError naming `source` when a value is not usable. Without require_size, width =
+  // height = 0 is accepted and means "take the size from the frames".
+  void Check(const std::string& source = "intrinsics", bool require_size = true) const;
 
   // Ray through pixel (u, v) with z = 1, in the camera frame (x right, y down, z forward).
   Eigen::Vector3d Ray(double u, double v) const {
@@ -41,7 +42,9 @@ struct KinectGeometry {
   }
 };
 
-// Reads fx, fy, cx, cy, width, height from an OpenCV FileStorage file (YAML, XML or JSON).
+// Reads an OpenCV FileStorage file (YAML, XML or JSON) with fx, fy, cx, cy, or a 3x3
+// `camera_matrix` / `K` / `IR_intrinsic_params` (OpenCV matrix or ROS {rows, cols, data}), and
+// optionally width and height (or image_width, image_height; absent = 0 = the frames' size).
 // Throws InputError naming the file on a missing file, key or bad value.
 CameraIntrinsics ReadIntrinsics(const std::string& path);
 void WriteIntrinsics(const CameraIntrinsics& intrinsics, const std::string& path);

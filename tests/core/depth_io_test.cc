@@ -168,6 +168,36 @@ TEST_F(DepthIo, IntrinsicsRoundTripYamlAndJson) {
   }
 }
 
+TEST_F(DepthIo, IntrinsicsFromCameraMatrices) {
+  // OpenCV's calibration output: an opencv-matrix and image_width / image_height.
+  {
+    cv::FileStorage fs(Path("opencv.yaml"), cv::FileStorage::WRITE);
+    fs << "image_width" << 640 << "image_height" << 480;
+    fs << "camera_matrix" << (cv::Mat1d(3, 3) << 575.5, 0, 315.25, 0, 576.25, 230.5, 0, 0, 1);
+  }
+  CameraIntrinsics k = ReadIntrinsics(Path("opencv.yaml"));
+  EXPECT_DOUBLE_EQ(k.fx, 575.5);
+  EXPECT_DOUBLE_EQ(k.fy, 576.25);
+  EXPECT_DOUBLE_EQ(k.cx, 315.25);
+  EXPECT_DOUBLE_EQ(k.cy, 230.5);
+  EXPECT_EQ(k.width, 640);
+  EXPECT_EQ(k.height, 480);
+  // ROS camera_info style {rows, cols, data}, no size: 0 x 0 means "the frames' size".
+  k = ReadIntrinsics(WriteText("ros.yaml",
+                               "%YAML:1.0\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+                               "  data: [525.0, 0.0, 319.5, 0.0, 526.0, 239.5, 0.0, 0.0, 1.0]\n"));
+  EXPECT_DOUBLE_EQ(k.fx, 525.0);
+  EXPECT_DOUBLE_EQ(k.fy, 526.0);
+  EXPECT_DOUBLE_EQ(k.cy, 239.5);
+  EXPECT_EQ(k.width, 0);
+  EXPECT_EQ(k.height, 0);
+  const std::string short_matrix = WriteText("short.yaml", "%YAML:1.0\nK:\n  data: [1.0, 2.0]\n");
+  ExpectInputError([&] { ReadIntrinsics(short_matrix); }, short_matrix);
+  const std::string half_size =
+      WriteText("half.yaml", "%YAML:1.0\nfx: 1\nfy: 1\ncx: 1\ncy: 1\nwidth: 4\n");
+  ExpectInputError([&] { ReadIntrinsics(half_size); }, half_size);
+}
+
 TEST_F(DepthIo, BadIntrinsicsThrowNamingTheFile) {
   auto expect_bad = [](const std::string& path) {
     ExpectInputError([&] { ReadIntrinsics(path); }, path);

@@ -18,12 +18,18 @@ CameraIntrinsics LoadIntrinsics(const std::string& path) {
   return path.empty() ? KinectV1DepthIntrinsics() : ReadIntrinsics(path);
 }
 
-// Reads and checks one frame: readable, the intrinsics' size, some valid depth.
-DepthImage LoadFrame(const std::string& path, const CameraIntrinsics& k, double depth_scale,
+// Reads and checks one frame: readable, the intrinsics' size, some valid depth. Intrinsics
+// without a size take the first frame's.
+DepthImage LoadFrame(const std::string& path, CameraIntrinsics* k, double depth_scale,
                      bool explicit_intrinsics) {
   const DepthImage depth = ReadDepth(path, DepthReadOptions{depth_scale});
-  if (depth.cols != k.width || depth.rows != k.height) {
-    CheckDepthSize(depth, k, explicit_intrinsics ? path : path + " (default Kinect v1; pass --intrinsics)");
+  if (k->width == 0 && k->height == 0) {
+    k->width = depth.cols;
+    k->height = depth.rows;
+  }
+  if (depth.cols != k->width || depth.rows != k->height) {
+    CheckDepthSize(depth, *k,
+                   explicit_intrinsics ? path : path + " (default Kinect v1; pass --intrinsics)");
   }
   if (CountValid(depth) == 0) throw InputError(path + ": no valid depth (every pixel is 0 or NaN)");
   return depth;
@@ -48,8 +54,8 @@ MethodParameters Parameters(const SegmentArgs& args, const DepthImage* first_fra
   return p;
 }
 
-int SegmentFile(const SegmentArgs& args, const CameraIntrinsics& k) {
-  const DepthImage depth = LoadFrame(args.depth, k, args.depth_scale, !args.intrinsics.empty());
+int SegmentFile(const SegmentArgs& args, CameraIntrinsics k) {
+  const DepthImage depth = LoadFrame(args.depth, &k, args.depth_scale, !args.intrinsics.empty());
   const MethodRun run = RunMethod(ParseMethod(args.method), depth, k, Parameters(args, &depth));
   WriteImageAtomic(run.result.labels, args.labels);
   if (!args.overlay.empty()) WriteImageAtomic(RenderOverlay(depth, run.result.labels), args.overlay);
@@ -59,7 +65,7 @@ int SegmentFile(const SegmentArgs& args, const CameraIntrinsics& k) {
   return run.result.ok() ? 0 : 1;
 }
 
-int SegmentFolder(const SegmentArgs& args, const CameraIntrinsics& k) {
+int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   const std::vector<std::string> frames = ListDepthFrames(args.depth);
   if (frames.empty()) throw InputError(args.depth + ": no .png or .exr depth frames in this folder");
   StagedFolder labels(args.labels);
@@ -70,7 +76,7 @@ int SegmentFolder(const SegmentArgs& args, const CameraIntrinsics& k) {
   ProgressBar progress("segment " + args.method, static_cast<int>(frames.size()));
   std::vector<std::string> lines;
   for (size_t i = 0; i < frames.size(); ++i) {
-    const DepthImage depth = LoadFrame(frames[i], k, args.depth_scale, !args.intrinsics.empty());
+    const DepthImage depth = LoadFrame(frames[i], &k, args.depth_scale, !args.intrinsics.empty());
     if (!parameters) parameters = Parameters(args, &depth);
     const MethodRun run = RunMethod(method, depth, k, *parameters);
     const std::string name = std::filesystem::path(frames[i]).stem().string() + ".png";
@@ -99,8 +105,8 @@ int RunSegment(const SegmentArgs& args) {
 }
 
 int RunCalibrate(const CalibrateArgs& args) {
-  const CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
-  const DepthImage depth = LoadFrame(args.depth, k, args.depth_scale, !args.intrinsics.empty());
+  CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
+  const DepthImage depth = LoadFrame(args.depth, &k, args.depth_scale, !args.intrinsics.empty());
   if (args.loss_scale_m < 0) throw InputError("--loss must be >= 0");
   CurveFitOptions options;
   options.loss_scale_m = args.loss_scale_m;
