@@ -212,8 +212,8 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
 
   ceres::TinySolver<CurveCost> solver;
   solver.options.max_num_iterations = options.max_iterations;
-  solver.options.function_tolerance = 1e-10;
-  solver.options.parameter_tolerance = 1e-10;
+  solver.options.function_tolerance = 1e-8;
+  solver.options.parameter_tolerance = 1e-8;
   solver.options.gradient_tolerance = 1e-12;
   const CurveCost cost{&data, options.loss_scale_m};
 
@@ -235,8 +235,11 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
       best = q;
       any = true;
     }
-    // A start that fits most points to a centimetre needs no second opinion.
-    if (residuals.inlier_fraction >= 0.9 && residuals.inlier_rms < 0.01) break;
+    // A start that explains most points (robust) or fits to a centimetre (least squares) needs
+    // no second opinion.
+    const bool good = options.loss_scale_m > 0 ? residuals.inlier_fraction >= 0.8
+                                               : residuals.rms < 0.01;
+    if (good) break;
   }
   if (!any) {
     summary.status = Status::kFitFailed;
