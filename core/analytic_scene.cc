@@ -126,9 +126,9 @@ void AddKinectNoise(const KinectNoiseOptions& options, const CameraIntrinsics& k
 AnalyticScene DemoScene() {
   AnalyticScene scene;
   scene.boxes = {
-      {{-0.9, 0.0, 1.6}, {-0.5, 0.35, 2.0}},   // small box, left
-      {{0.3, 0.0, 2.2}, {0.9, 0.6, 2.7}},      // larger box, right
-      {{-0.2, 0.0, 3.0}, {0.1, 0.15, 3.3}},    // low box, far
+      {{-0.9, 0.0, 1.6}, {-0.5, 0.35, 2.0}},  // small box, left
+      {{0.3, 0.0, 2.2}, {0.9, 0.6, 2.7}},     // larger box, right
+      {{-0.2, 0.0, 3.0}, {0.1, 0.15, 3.3}},   // low box, far
   };
   scene.pits = {{-0.3, 0.2, 1.2, 1.6, 0.3}};
   scene.has_wall = true;

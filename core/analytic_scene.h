@@ -2,11 +2,10 @@
 // labels: the ground truth behind floorbench's tests and `floorbench demo`.
 #pragma once
 
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/camera.h"
 #include "core/types.h"
@@ -48,7 +47,8 @@ AnalyticFrame RenderAnalytic(const AnalyticScene& scene, const CameraPose& pose,
                              const CameraIntrinsics& intrinsics);
 
 // Kinect-like noise in the disparity domain: d = f b / z, Gaussian disparity noise, rounding to
-// 1/8 pixel. sigma 0.07 px matches Nguyen et al.'s sigma_z = 0.0012 + 0.0019 (z - 0.4)^2 over 1-4 m.
+// 1/8 pixel. sigma 0.07 px matches Nguyen et al.'s sigma_z = 0.0012 + 0.0019 (z - 0.4)^2 over 1-4
+// m.
 struct KinectNoiseOptions {
   double sigma_disparity_px = 0.07;
   bool quantize = true;

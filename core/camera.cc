@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/types.h"
 
@@ -71,7 +70,8 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
       } catch (const cv::Exception&) {
         mat.release();
       }
-      if (mat.total() == 9) mat.convertTo(mat, CV_64F), m.assign(mat.begin<double>(), mat.end<double>());
+      if (mat.total() == 9)
+        mat.convertTo(mat, CV_64F), m.assign(mat.begin<double>(), mat.end<double>());
     }
     if (m.size() != 9) throw InputError(path + ": '" + key + "' is not a 3x3 matrix");
     k.fx = m[0];

@@ -1,9 +1,8 @@
 // Pinhole intrinsics of a depth camera, with the Kinect v1 defaults.
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 namespace floorbench {
 
@@ -20,11 +19,10 @@ struct CameraIntrinsics {
   void Check(const std::string& source = "intrinsics", bool require_size = true) const;
 
   // Ray through pixel (u, v) with z = 1, in the camera frame (x right, y down, z forward).
-  Eigen::Vector3d Ray(double u, double v) const {
-    return {(u - cx) / fx, (v - cy) / fy, 1.0};
-  }
+  Eigen::Vector3d Ray(double u, double v) const { return {(u - cx) / fx, (v - cy) / fy, 1.0}; }
   Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const {
-    return {fx * p_in_camera.x() / p_in_camera.z() + cx, fy * p_in_camera.y() / p_in_camera.z() + cy};
+    return {fx * p_in_camera.x() / p_in_camera.z() + cx,
+            fy * p_in_camera.y() / p_in_camera.z() + cy};
   }
 };
 

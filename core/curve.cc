@@ -1,14 +1,14 @@
 #include "core/curve.h"
 
+#include <ceres/tiny_solver.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <filesystem>
-#include <optional>
-
-#include <Eigen/Dense>
-#include <ceres/tiny_solver.h>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "core/depth_io.h"
 
@@ -138,7 +138,8 @@ Residuals WeightedRms(const Scaled& data, const Eigen::Vector4d& q, double inlie
     const double e2 = (f - data.y[i]) * (f - data.y[i]);
     sum += data.w[i] * e2;
     wsum += data.w[i];
-    if (inlier_band <= 0 || e2 <= inlier_band * inlier_band) in_sum += data.w[i] * e2, in_wsum += data.w[i];
+    if (inlier_band <= 0 || e2 <= inlier_band * inlier_band)
+      in_sum += data.w[i] * e2, in_wsum += data.w[i];
   }
   Residuals r;
   if (wsum <= 0) return r;
@@ -237,8 +238,8 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
     }
     // A start that explains most points (robust) or fits to a centimetre (least squares) needs
     // no second opinion.
-    const bool good = options.loss_scale_m > 0 ? residuals.inlier_fraction >= 0.8
-                                               : residuals.rms < 0.01;
+    const bool good =
+        options.loss_scale_m > 0 ? residuals.inlier_fraction >= 0.8 : residuals.rms < 0.01;
     if (good) break;
   }
   if (!any) {
@@ -246,7 +247,8 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
     summary.message = "the least-squares solver found no usable solution";
     return summary;
   }
-  // Back to raw rows: a e^(b (row - row_min) / scale) = [a e^(-b row_min / scale)] e^((b / scale) row).
+  // Back to raw rows: a e^(b (row - row_min) / scale) = [a e^(-b row_min / scale)] e^((b / scale)
+  // row).
   summary.curve.b = best[1] / scale;
   summary.curve.a = best[0] * std::exp(-summary.curve.b * row_min);
   summary.curve.d = best[3] / scale;
@@ -272,8 +274,10 @@ void WriteReferenceCurve(const ReferenceCurve& ref, const std::string& path) {
   {
     cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
     if (!fs.isOpened()) throw InputError(path + ": cannot be written");
-    fs << "model" << "double_exponential";
-    fs << "formula" << "depth_m = a*exp(b*row) + c*exp(d*row), row counted from the top";
+    fs << "model"
+       << "double_exponential";
+    fs << "formula"
+       << "depth_m = a*exp(b*row) + c*exp(d*row), row counted from the top";
     fs << "a" << ref.curve.a << "b" << ref.curve.b << "c" << ref.curve.c << "d" << ref.curve.d;
     fs << "rms_m" << ref.rms_m << "width" << ref.width << "height" << ref.height;
     fs << "source" << ref.source;

@@ -31,8 +31,8 @@ struct FixedPitchOptions {
 struct CurveDetectionResult : SegmentationResult {
   DoubleExponential curve;
   double inlier_rms_m = 0, inlier_fraction = 1;  // see CurveFitSummary
-  int first_row = 0, last_row = 0;  // rows the curve was fitted on (A2, A3)
-  double roll_deg = 0;              // A3 only
+  int first_row = 0, last_row = 0;               // rows the curve was fitted on (A2, A3)
+  double roll_deg = 0;                           // A3 only
 };
 
 // A1: every pixel against the reference curve at its row.
@@ -40,13 +40,12 @@ CurveDetectionResult DetectFixedPitch(const DepthImage& depth, const CameraIntri
                                       const DoubleExponential& reference,
                                       const FixedPitchOptions& options = {});
 
-
 struct PitchCompensatedOptions {
   ThresholdOptions threshold;
   // Robust (Cauchy, 5 cm) by default: drop-offs raise hills on the envelope that plain least
   // squares, the paper's choice (loss_scale_m = 0), bends the curve towards.
   CurveFitOptions fit = RobustFit(0.05);
-  int median_window = 5;      // odd; smooths the depth envelope before the fit
+  int median_window = 5;  // odd; smooths the depth envelope before the fit
   // The smoothed envelope is fitted on at most this many evenly spaced rows: a smooth curve of
   // four parameters gains nothing from 480 points, and the solver's time grows with them.
   int max_fit_rows = 120;

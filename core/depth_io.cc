@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-
 #include <opencv2/imgcodecs.hpp>
 
 namespace floorbench {
@@ -23,8 +22,8 @@ std::string Lower(std::string s) {
 
 std::string TempPathFor(const std::string& path) {
   const fs::path p(path);
-  const std::string name = "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) +
-                           p.extension().string();
+  const std::string name =
+      "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string();
   return (p.parent_path() / name).string();
 }
 
@@ -48,7 +47,8 @@ cv::Mat ReadRaw(const std::string& path) {
     ::close(saved);
   }
   if (null_fd >= 0) ::close(null_fd);
-  if (raw.empty()) throw InputError(path + ": cannot be decoded as an image (corrupt or truncated)");
+  if (raw.empty())
+    throw InputError(path + ": cannot be decoded as an image (corrupt or truncated)");
   return raw;
 }
 

@@ -1,10 +1,9 @@
 // Reading depth frames and writing images without leaving half-written files.
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/camera.h"
 #include "core/types.h"

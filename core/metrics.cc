@@ -9,18 +9,12 @@ double Ratio(double num, double den) { return den > 0 ? num / den : 0.0; }
 }  // namespace
 
 std::int64_t LabelScore::TruePositives() const { return confusion[kG][kG]; }
-std::int64_t LabelScore::FalsePositives() const {
-  return confusion[2][kG] + confusion[3][kG];
-}
-std::int64_t LabelScore::FalseNegatives() const {
-  return confusion[kG][2] + confusion[kG][3];
-}
+std::int64_t LabelScore::FalsePositives() const { return confusion[2][kG] + confusion[3][kG]; }
+std::int64_t LabelScore::FalseNegatives() const { return confusion[kG][2] + confusion[kG][3]; }
 std::int64_t LabelScore::TrueNegatives() const {
   return scored - TruePositives() - FalsePositives() - FalseNegatives();
 }
-double LabelScore::Accuracy() const {
-  return Ratio(TruePositives() + TrueNegatives(), scored);
-}
+double LabelScore::Accuracy() const { return Ratio(TruePositives() + TrueNegatives(), scored); }
 double LabelScore::Precision() const {
   return Ratio(TruePositives(), TruePositives() + FalsePositives());
 }

@@ -45,8 +45,8 @@ cv::Mat3b RenderOverlay(const DepthImage& depth, const LabelImage& labels, doubl
         continue;
       }
       for (int i = 0; i < 3; ++i) {
-        out(r, c)[i] = cv::saturate_cast<std::uint8_t>(alpha * color[i] +
-                                                       (1 - alpha) * base(r, c)[i]);
+        out(r, c)[i] =
+            cv::saturate_cast<std::uint8_t>(alpha * color[i] + (1 - alpha) * base(r, c)[i]);
       }
     }
   }

@@ -1,13 +1,12 @@
 #include "core/plane_detector.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
-
-#include <Eigen/Dense>
 
 #include "core/depth_io.h"
 
@@ -146,8 +145,8 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
     // Nearly collinear triples give no plane worth scoring.
     if (std::abs(m.determinant()) < 1.0) continue;
     const Eigen::Vector3d model = m.partialPivLu().solve(Eigen::Vector3d(a.w, b.w, c.w));
-    if (!model.allFinite() || !Plausible(GroundPlane::FromInverseDepth(model[0], model[1],
-                                                                        model[2], k), options)) {
+    if (!model.allFinite() ||
+        !Plausible(GroundPlane::FromInverseDepth(model[0], model[1], model[2], k), options)) {
       continue;
     }
     const int count = CountInliers(samples, model, tol);
@@ -172,7 +171,8 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
     Eigen::Vector3d refined = best;
     if (!Refit(samples, refine_tol, &refined, &inliers) || inliers < options.min_inliers) break;
     best = refined;
-    refine_tol = std::max(options.refine_min_disparity_px / fb, 2.5 * InlierRms(samples, best, tol));
+    refine_tol =
+        std::max(options.refine_min_disparity_px / fb, 2.5 * InlierRms(samples, best, tol));
   }
   result.plane = GroundPlane::FromInverseDepth(best[0], best[1], best[2], k);
   if (!Plausible(result.plane, options)) {
@@ -213,7 +213,8 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
     } else {
       for (int u = 0; u < cols; ++u) {
         const float s = a * static_cast<float>(u) + row_s;
-        const float rel = (floor_f * s + step_f / std::max(s, 1e-12f)) * static_cast<float>(s > 0.f);
+        const float rel =
+            (floor_f * s + step_f / std::max(s, 1e-12f)) * static_cast<float>(s > 0.f);
         const float zs = z[u] * s;
         const int valid = z[u] > 0.f, above = zs < 1.f - rel;
         const int below = (s > 0.f) & (zs > 1.f + rel);

@@ -1,9 +1,8 @@
 // floorbench's own detector: the ground's inverse depth is linear in pixel coordinates.
 #pragma once
 
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "core/camera.h"
 #include "core/segmentation.h"
@@ -30,9 +29,9 @@ struct PlaneOptions {
   // Band in metres of height above the plane; sensor-aware by default (metres of depth converted to
   // height: a depth error dz at ground depth z is a height error dz h / z).
   ThresholdOptions threshold = MakeThreshold(ThresholdMode::kSensorAware, 0.03);
-  int sample_stride_px = 8;   // RANSAC and refinement work on every this-many-th pixel
-  int max_iterations = 300;   // RANSAC hypotheses at most
-  double confidence = 0.999;  // adaptive stop
+  int sample_stride_px = 8;          // RANSAC and refinement work on every this-many-th pixel
+  int max_iterations = 300;          // RANSAC hypotheses at most
+  double confidence = 0.999;         // adaptive stop
   double inlier_disparity_px = 0.5;  // inlier band in disparity pixels (f b |1/z - model|)
   // Refinement keeps samples within max(refine_min_disparity_px, 2.5 x the current RMS), so box
   // bases and pit rims that passed the RANSAC band drop out as the plane tightens.

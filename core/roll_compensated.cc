@@ -173,17 +173,17 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
     std::uint16_t* out = grid.bins.ptr<std::uint16_t>(v);
     for (int u = 0; u < grid_cols; ++u) {
       const float value = z[u * grid.decimation];
-      out[u] = value > 0.f
-                   ? static_cast<std::uint16_t>(std::min<float>(value * inv_bin, bins - 1))
-                   : kNoBin;
+      out[u] = value > 0.f ? static_cast<std::uint16_t>(std::min<float>(value * inv_bin, bins - 1))
+                           : kNoBin;
     }
   }
   std::vector<std::uint16_t> counts(bins, 0);
   std::vector<int> touched;
   touched.reserve(bins);
   const int steps =
-      static_cast<int>(std::floor((options.max_angle_deg - options.min_angle_deg) /
-                                      options.angle_step_deg + 1e-9)) + 1;
+      static_cast<int>(std::floor(
+          (options.max_angle_deg - options.min_angle_deg) / options.angle_step_deg + 1e-9)) +
+      1;
   std::vector<double> radians;
   for (int i = 0; i < steps; ++i) {
     search.angles_deg.push_back(options.min_angle_deg + i * options.angle_step_deg);
@@ -240,8 +240,8 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   const int cols = depth.cols;
   for (int v = 0; v < depth.rows; ++v) {
     const float* z = depth.ptr<float>(v);
-    const double base = intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx -
-                        envelope.row_offset + 0.5;
+    const double base =
+        intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx - envelope.row_offset + 0.5;
     // Along an image row the rotated row changes every 1/|sin| pixels: runs are reduced in
     // registers and stored once, not read back and written per pixel.
     int current = -1, run = 0;

@@ -23,7 +23,7 @@ void ClassifyByRowBounds(const DepthImage& depth, const std::vector<float>& lo,
     for (int c = 0; c < cols; ++c) {
       const float v = z[c];
       // Branch-free so the compiler vectorises it: 0 invalid, 1 ground, 2 closer, 3 farther.
-      const int valid = v > 0.f, closer = v < l, farther = v > h;
+      const int valid = v > 0.f, closer = v<l, farther = v> h;
       out[c] = static_cast<std::uint8_t>(valid * (1 + closer + 2 * farther));
     }
   }

@@ -40,5 +40,4 @@ void ClassifyByRowBounds(const DepthImage& depth, const std::vector<float>& lo,
 void ClassifyByRow(const DepthImage& depth, const std::vector<float>& ground_by_row,
                    const ThresholdOptions& threshold, double focal_px, LabelImage* labels);
 
-
 }  // namespace floorbench

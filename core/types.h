@@ -2,11 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-
-#include <opencv2/core.hpp>
 
 namespace floorbench {
 
@@ -27,11 +26,11 @@ constexpr std::uint8_t ToByte(Label label) { return static_cast<std::uint8_t>(la
 // Expected outcomes of a detector, reported in its result rather than thrown.
 enum class Status {
   kOk,
-  kNoValidDepth,     // every pixel is invalid
-  kTooFewPoints,     // not enough valid data to fit a model
-  kFitFailed,        // the solver did not converge or returned a non-finite model
-  kNoGroundFound,    // no model consistent with a ground plane
-  kDegenerate,       // data present but geometrically degenerate
+  kNoValidDepth,   // every pixel is invalid
+  kTooFewPoints,   // not enough valid data to fit a model
+  kFitFailed,      // the solver did not converge or returned a non-finite model
+  kNoGroundFound,  // no model consistent with a ground plane
+  kDegenerate,     // data present but geometrically degenerate
 };
 
 std::string_view StatusName(Status status);

@@ -63,7 +63,8 @@ double RefineLine(const cv::Mat1f& vd, const VDisparityOptions& o, Line* line) {
       const float* row = vd.ptr<float>(v);
       const double center = line->slope * v + line->intercept;
       const int lo = std::max(1, static_cast<int>(std::floor(center - o.refine_band_bins)));
-      const int hi = std::min(vd.cols - 1, static_cast<int>(std::ceil(center + o.refine_band_bins)));
+      const int hi =
+          std::min(vd.cols - 1, static_cast<int>(std::ceil(center + o.refine_band_bins)));
       for (int x = lo; x <= hi; ++x) {
         const double w = row[x];
         if (w < o.min_cell_count) continue;
@@ -111,7 +112,8 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
   options.Check();
   VDisparityResult result;
   const double fb = intrinsics.fx * options.threshold.sensor.baseline_m;
-  // The disparity axis's extent comes from a high percentile, so one near object does not squash it.
+  // The disparity axis's extent comes from a high percentile, so one near object does not squash
+  // it.
   std::vector<float> inverse;
   inverse.reserve(depth.total() / 16);
   for (int v = 0; v < depth.rows; v += 4) {

@@ -1,8 +1,8 @@
 // Time per 640x480 frame of every depth detector, one core, on a noisy analytic frame.
+#include <benchmark/benchmark.h>
+
 #include <algorithm>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "core/analytic_scene.h"
 #include "core/curve_detectors.h"
@@ -18,9 +18,8 @@ const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 // This machine shares its cores: the minimum over repetitions is the figure that repeats.
 void Configure(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
-  b->ComputeStatistics("min", [](const std::vector<double>& v) {
-    return *std::min_element(v.begin(), v.end());
-  });
+  b->ComputeStatistics(
+      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
 }
 
 DepthImage Frame(double roll_deg) {

@@ -1,6 +1,6 @@
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/curve_detectors.h"
 #include "core/depth_io.h"
@@ -33,8 +33,7 @@ CameraPose Pose(const Rig& rig, double roll = 0) {
 }
 
 DoubleExponential Calibrate(const CameraPose& pose) {
-  const CurveFitSummary fit =
-      CalibrateReferenceCurve(RenderAnalytic(FloorOnly(), pose, kK).depth);
+  const CurveFitSummary fit = CalibrateReferenceCurve(RenderAnalytic(FloorOnly(), pose, kK).depth);
   EXPECT_TRUE(fit.ok()) << fit.message;
   return fit.curve;
 }
@@ -85,7 +84,8 @@ TEST(RollCompensated, FindsRollWithinStepAndBeatsPitchCompensated) {
     ASSERT_TRUE(a3.ok()) << a3.message;
     EXPECT_NEAR(a3.roll_deg, roll, options.angle_step_deg) << roll;
     const double a3_accuracy = Accuracy(a3.labels, frame.labels);
-    const double a2_accuracy = Accuracy(DetectPitchCompensated(frame.depth, kK).labels, frame.labels);
+    const double a2_accuracy =
+        Accuracy(DetectPitchCompensated(frame.depth, kK).labels, frame.labels);
     EXPECT_GT(a3_accuracy, a2_accuracy) << roll;
     EXPECT_GE(a3_accuracy, 0.97) << roll;
   }
@@ -127,8 +127,8 @@ TEST(PitchCompensated, GroundRefitRemovesTheEnvelopeNoiseBias) {
     ++noise.seed;
     PitchCompensatedOptions paper;
     paper.refit_on_ground = false;
-    const double without = Accuracy(DetectPitchCompensated(frame.depth, kK, paper).labels,
-                                    frame.labels);
+    const double without =
+        Accuracy(DetectPitchCompensated(frame.depth, kK, paper).labels, frame.labels);
     const double with = Accuracy(DetectPitchCompensated(frame.depth, kK).labels, frame.labels);
     EXPECT_GT(with, without + 0.02) << rig.height;
     EXPECT_GE(with, 0.97) << rig.height;

@@ -1,6 +1,6 @@
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/plane_detector.h"
 #include "tests/core/scenes.h"
@@ -61,8 +61,8 @@ TEST(GroundPlane, FromPoseMatchesRenderedFloorAndRoundTrips) {
 
 TEST(PlaneDetector, RecoversHeightPitchRollOnNoiseFreeFrames) {
   // A camera 1.2 m up needs some pitch to see more floor than box tops.
-  const std::pair<double, double> rigs[] = {{0.3, 0}, {0.3, 15}, {0.6, 0},
-                                            {0.6, 20}, {0.6, 45}, {1.2, 25}, {1.2, 45}};
+  const std::pair<double, double> rigs[] = {{0.3, 0},  {0.3, 15}, {0.6, 0}, {0.6, 20},
+                                            {0.6, 45}, {1.2, 25}, {1.2, 45}};
   for (const auto& [height, pitch] : rigs) {
     {
       for (double roll : {-25.0, 0.0, 18.0}) {

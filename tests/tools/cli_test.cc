@@ -1,15 +1,14 @@
 // The floorbench command line as a user runs it: outputs, JSON, and every bad-input path.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "core/analytic_scene.h"
 #include "core/depth_io.h"
@@ -69,7 +68,8 @@ class CliTest : public ::testing::Test {
   }
 
   // Expects exit code 2, one error line naming `file` and containing `problem`, and no output.
-  void ExpectBadInput(const Outcome& run, const std::string& file, const std::string& problem) const {
+  void ExpectBadInput(const Outcome& run, const std::string& file,
+                      const std::string& problem) const {
     EXPECT_EQ(run.code, 2) << run.err;
     EXPECT_NE(run.err.find(file), std::string::npos) << run.err;
     EXPECT_NE(run.err.find(problem), std::string::npos) << run.err;
@@ -83,7 +83,7 @@ class CliTest : public ::testing::Test {
 TEST_F(CliTest, SegmentWritesLabelsOverlayAndJson) {
   const std::string depth = WriteFrame("frame.png", 10);
   const Outcome run = Floorbench("segment --method plane --depth " + depth + " --labels " +
-                             P("labels.png") + " --overlay " + P("overlay.png"));
+                                 P("labels.png") + " --overlay " + P("overlay.png"));
   ASSERT_EQ(run.code, 0) << run.err;
   const nlohmann::json report = nlohmann::json::parse(run.out);
   EXPECT_EQ(report["method"], "plane");
@@ -124,7 +124,7 @@ TEST_F(CliTest, FolderModeSegmentsEveryFrameAndWritesNothingOnBadFrame) {
   fs::create_directories(P("frames"));
   for (int i = 0; i < 3; ++i) WriteFrame("frames/" + std::to_string(i) + ".png", 4.0 * i);
   Outcome run = Floorbench("segment --method a3 --depth " + P("frames") + " --labels " + P("out") +
-                       " --overlay " + P("overlays"));
+                           " --overlay " + P("overlays"));
   ASSERT_EQ(run.code, 0) << run.err;
   EXPECT_EQ(std::count(run.out.begin(), run.out.end(), '\n'), 3);
   for (int i = 0; i < 3; ++i) {

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/analytic_scene.h"
@@ -85,21 +84,26 @@ int RunDemo(const DemoArgs& args) {
   const CurveFitSummary fit = CalibrateReferenceCurve(ground.depth);
   if (!fit.ok()) throw std::runtime_error("demo calibration failed: " + fit.message);
   MethodParameters parameters;
-  parameters.reference = ReferenceCurve{fit.curve, fit.rms_m, k.width, k.height, "demo ground-only"};
+  parameters.reference =
+      ReferenceCurve{fit.curve, fit.rms_m, k.width, k.height, "demo ground-only"};
 
   StagedFolder out(args.out);
-  nlohmann::json summary = {{"frames", nlohmann::json::array()}, {"results", nlohmann::json::array()}};
+  nlohmann::json summary = {{"frames", nlohmann::json::array()},
+                            {"results", nlohmann::json::array()}};
   std::vector<cv::Mat3b> tiles;
-  std::printf("floorbench demo: %dx%d analytic frames (boxes, a pit, a far wall, no-depth patches),\n"
-              "Kinect v1 noise (disparity sigma 0.07 px, 1/8 px steps); %d timed runs each\n\n",
-              k.width, k.height, args.repeats);
+  std::printf(
+      "floorbench demo: %dx%d analytic frames (boxes, a pit, a far wall, no-depth patches),\n"
+      "Kinect v1 noise (disparity sigma 0.07 px, 1/8 px steps); %d timed runs each\n\n",
+      k.width, k.height, args.repeats);
   std::printf("%-7s %-8s %9s %10s %9s %9s  %s\n", "method", "frame", "accuracy", "labels ok",
               "ms/frame", "fit rms", "notes");
   ProgressBar progress("demo", static_cast<int>(frames.size() * MethodNames().size()));
   int done = 0;
   for (const DemoFrame& f : frames) {
-    summary["frames"].push_back({{"name", f.name}, {"description", f.description},
-                                 {"height_m", f.pose.height_m}, {"pitch_deg", f.pose.pitch_deg},
+    summary["frames"].push_back({{"name", f.name},
+                                 {"description", f.description},
+                                 {"height_m", f.pose.height_m},
+                                 {"pitch_deg", f.pose.pitch_deg},
                                  {"roll_deg", f.pose.roll_deg}});
     WriteImageAtomic(ColorizeDepth(f.frame.depth), out.Path(f.name + "_depth.png"));
     const cv::Mat3b truth = RenderOverlay(f.frame.depth, f.frame.labels);
@@ -116,7 +120,8 @@ int RunDemo(const DemoArgs& args) {
       std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
       const double ms = times[times.size() / 2];
       const LabelScore score = ScoreLabels(run.result.labels, f.frame.labels);
-      std::string notes = run.result.ok() ? "" : "status " + run.report["status"].get<std::string>();
+      std::string notes =
+          run.result.ok() ? "" : "status " + run.report["status"].get<std::string>();
       if (run.report.contains("roll_deg")) {
         char buf[64];
         std::snprintf(buf, sizeof buf, "roll found %.1f deg", run.report["roll_deg"].get<double>());
@@ -130,7 +135,8 @@ int RunDemo(const DemoArgs& args) {
                       run.report["model"]["roll_deg"].get<double>());
         notes = buf;
       }
-      const std::string unit = (method == Method::kVDisparity || method == Method::kPlane) ? "px" : "m";
+      const std::string unit =
+          (method == Method::kVDisparity || method == Method::kPlane) ? "px" : "m";
       std::fprintf(stdout, "\r%-7s %-8s %8.2f%% %9.2f%% %9.3f %7.3f%-2s  %s%s\n", name.c_str(),
                    f.name.c_str(), 100 * score.Accuracy(), 100 * score.LabelAccuracy(), ms,
                    run.result.fit_rms, unit.c_str(), notes.c_str(),
@@ -172,9 +178,10 @@ int RunDemo(const DemoArgs& args) {
   WriteImageAtomic(montage, out.Path("montage.png"));
   WriteTextAtomic(summary.dump(2) + "\n", out.Path("summary.json"));
   out.Commit();
-  std::printf("\naccuracy: ground vs not-ground over pixels with depth; labels ok: ground, obstacle\n"
-              "and drop-off all right. Overlays, montage.png and summary.json are in %s\n",
-              std::filesystem::absolute(args.out).string().c_str());
+  std::printf(
+      "\naccuracy: ground vs not-ground over pixels with depth; labels ok: ground, obstacle\n"
+      "and drop-off all right. Overlays, montage.png and summary.json are in %s\n",
+      std::filesystem::absolute(args.out).string().c_str());
   return 0;
 }
 

@@ -58,7 +58,8 @@ int SegmentFile(const SegmentArgs& args, CameraIntrinsics k) {
   const DepthImage depth = LoadFrame(args.depth, &k, args.depth_scale, !args.intrinsics.empty());
   const MethodRun run = RunMethod(ParseMethod(args.method), depth, k, Parameters(args, &depth));
   WriteImageAtomic(run.result.labels, args.labels);
-  if (!args.overlay.empty()) WriteImageAtomic(RenderOverlay(depth, run.result.labels), args.overlay);
+  if (!args.overlay.empty())
+    WriteImageAtomic(RenderOverlay(depth, run.result.labels), args.overlay);
   nlohmann::json report = run.report;
   report["file"] = args.depth;
   std::cout << report.dump() << std::endl;
@@ -67,7 +68,8 @@ int SegmentFile(const SegmentArgs& args, CameraIntrinsics k) {
 
 int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   const std::vector<std::string> frames = ListDepthFrames(args.depth);
-  if (frames.empty()) throw InputError(args.depth + ": no .png or .exr depth frames in this folder");
+  if (frames.empty())
+    throw InputError(args.depth + ": no .png or .exr depth frames in this folder");
   StagedFolder labels(args.labels);
   std::optional<StagedFolder> overlays;
   if (!args.overlay.empty()) overlays.emplace(args.overlay);
@@ -117,18 +119,17 @@ int RunCalibrate(const CalibrateArgs& args) {
   }
   ReferenceCurve ref{fit.curve, fit.rms_m, depth.cols, depth.rows, args.depth};
   WriteReferenceCurve(ref, args.out);
-  const nlohmann::json report = {
-      {"status", "ok"},
-      {"reference", args.out},
-      {"model",
-       {{"formula", "a*exp(b*row) + c*exp(d*row)"},
-        {"a", fit.curve.a},
-        {"b", fit.curve.b},
-        {"c", fit.curve.c},
-        {"d", fit.curve.d}}},
-      {"fit_rms_m", fit.rms_m},
-      {"pixels", fit.num_points},
-      {"iterations", fit.iterations}};
+  const nlohmann::json report = {{"status", "ok"},
+                                 {"reference", args.out},
+                                 {"model",
+                                  {{"formula", "a*exp(b*row) + c*exp(d*row)"},
+                                   {"a", fit.curve.a},
+                                   {"b", fit.curve.b},
+                                   {"c", fit.curve.c},
+                                   {"d", fit.curve.d}}},
+                                 {"fit_rms_m", fit.rms_m},
+                                 {"pixels", fit.num_points},
+                                 {"iterations", fit.iterations}};
   std::cout << report.dump() << std::endl;
   return 0;
 }

@@ -1,8 +1,7 @@
 // floorbench: ground-plane detection test bench. One binary, one subcommand per job.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-
-#include <CLI/CLI.hpp>
 
 #include "core/types.h"
 #include "tools/floorbench/commands.h"
@@ -27,28 +26,30 @@ int main(int argc, char** argv) {
       "calibrate", "Fit A1's reference ground curve to a ground-only depth frame");
   calibrate_cmd->add_option("--depth", calibrate.depth, "Ground-only depth frame (PNG or EXR)")
       ->required();
-  calibrate_cmd->add_option("--out", calibrate.out, "Reference curve to write (.json)")
-      ->required();
+  calibrate_cmd->add_option("--out", calibrate.out, "Reference curve to write (.json)")->required();
   calibrate_cmd->add_option("--intrinsics", calibrate.intrinsics,
                             "Camera intrinsics (OpenCV YAML/JSON); default Kinect v1");
-  calibrate_cmd->add_option("--depth-scale", calibrate.depth_scale,
-                            "PNG counts per metre (1000 = mm, 5000 = TUM)")
+  calibrate_cmd
+      ->add_option("--depth-scale", calibrate.depth_scale,
+                   "PNG counts per metre (1000 = mm, 5000 = TUM)")
       ->capture_default_str();
-  calibrate_cmd->add_option("--loss", calibrate.loss_scale_m,
-                            "Cauchy loss scale in metres; 0 = plain least squares")
+  calibrate_cmd
+      ->add_option("--loss", calibrate.loss_scale_m,
+                   "Cauchy loss scale in metres; 0 = plain least squares")
       ->capture_default_str();
 
   SegmentArgs segment;
-  CLI::App* segment_cmd =
-      app.add_subcommand("segment", "Label a depth frame (or a folder of them) as ground, "
-                                    "obstacle and drop-off");
+  CLI::App* segment_cmd = app.add_subcommand("segment",
+                                             "Label a depth frame (or a folder of them) as ground, "
+                                             "obstacle and drop-off");
   segment_cmd->add_option("--method", segment.method, "a1 | a2 | a3 | vdisp | plane")
       ->required()
       ->check(CLI::IsMember({"a1", "a2", "a3", "vdisp", "plane"}));
   segment_cmd->add_option("--depth", segment.depth, "Depth frame (PNG/EXR) or folder of frames")
       ->required();
-  segment_cmd->add_option("--labels", segment.labels,
-                          "Label PNG to write (a folder when --depth is a folder)")
+  segment_cmd
+      ->add_option("--labels", segment.labels,
+                   "Label PNG to write (a folder when --depth is a folder)")
       ->required();
   segment_cmd->add_option("--overlay", segment.overlay,
                           "Colour overlay PNG to write (a folder when --depth is a folder)");
@@ -56,13 +57,15 @@ int main(int argc, char** argv) {
   segment_cmd->add_option("--threshold", segment.threshold,
                           "Band half-width: m of depth (a1-a3), m of height (plane), px of "
                           "disparity (vdisp)");
-  segment_cmd->add_option("--threshold-mode", segment.threshold_mode,
-                          "constant | sensor (default: sensor for plane, constant otherwise)")
+  segment_cmd
+      ->add_option("--threshold-mode", segment.threshold_mode,
+                   "constant | sensor (default: sensor for plane, constant otherwise)")
       ->check(CLI::IsMember({"constant", "sensor"}));
   segment_cmd->add_option("--intrinsics", segment.intrinsics,
                           "Camera intrinsics (OpenCV YAML/JSON); default Kinect v1");
-  segment_cmd->add_option("--depth-scale", segment.depth_scale,
-                          "PNG counts per metre (1000 = mm, 5000 = TUM)")
+  segment_cmd
+      ->add_option("--depth-scale", segment.depth_scale,
+                   "PNG counts per metre (1000 = mm, 5000 = TUM)")
       ->capture_default_str();
 
   try {

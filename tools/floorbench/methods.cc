@@ -32,8 +32,8 @@ Json ThresholdJson(const ThresholdOptions& t, const std::string& unit) {
 }
 
 Json CurveJson(const DoubleExponential& c) {
-  return {{"formula", "a*exp(b*row) + c*exp(d*row)"}, {"a", c.a}, {"b", c.b}, {"c", c.c},
-          {"d", c.d}};
+  return {
+      {"formula", "a*exp(b*row) + c*exp(d*row)"}, {"a", c.a}, {"b", c.b}, {"c", c.c}, {"d", c.d}};
 }
 
 Json CurveReport(const CurveDetectionResult& r, const ThresholdOptions& t) {
@@ -86,13 +86,14 @@ MethodRun RunMethod(Method method, const DepthImage& depth, const CameraIntrinsi
   switch (method) {
     case Method::kA1: {
       if (!parameters.reference) {
-        throw InputError("method a1 needs --reference REF.json (make one with floorbench calibrate)");
+        throw InputError(
+            "method a1 needs --reference REF.json (make one with floorbench calibrate)");
       }
       FixedPitchOptions options;
       Apply(parameters, &options.threshold);
       CurveDetectionResult r;
-      run.milliseconds = TimeMs(
-          [&] { r = DetectFixedPitch(depth, k, parameters.reference->curve, options); });
+      run.milliseconds =
+          TimeMs([&] { r = DetectFixedPitch(depth, k, parameters.reference->curve, options); });
       report = CurveReport(r, options.threshold);
       report["fit_rms_m"] = parameters.reference->rms_m;  // the calibration fit's
       report.erase("inlier_rms_m");

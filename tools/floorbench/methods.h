@@ -2,11 +2,10 @@
 // the user's parameters, describe the outcome as JSON.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/camera.h"
 #include "core/curve.h"

@@ -12,7 +12,9 @@ namespace floorbench::cli {
 class ProgressBar {
  public:
   ProgressBar(std::string label, int total)
-      : label_(std::move(label)), total_(total), enabled_(::isatty(STDERR_FILENO) != 0),
+      : label_(std::move(label)),
+        total_(total),
+        enabled_(::isatty(STDERR_FILENO) != 0),
         start_(std::chrono::steady_clock::now()) {}
   ~ProgressBar() { Finish(); }
 

@@ -16,8 +16,8 @@ class StagedFolder {
  public:
   explicit StagedFolder(const std::string& final_path) : final_(final_path) {
     const std::filesystem::path p = std::filesystem::absolute(final_);
-    staging_ = p.parent_path() / ("." + p.filename().string() + ".partial-" +
-                                  std::to_string(::getpid()));
+    staging_ =
+        p.parent_path() / ("." + p.filename().string() + ".partial-" + std::to_string(::getpid()));
     std::error_code ec;
     std::filesystem::create_directories(staging_, ec);
     if (ec) throw InputError(final_path + ": cannot create output folder (" + ec.message() + ")");
@@ -37,7 +37,8 @@ class StagedFolder {
     if (ec) throw InputError(final_.string() + ": cannot create output folder");
     for (const auto& entry : std::filesystem::directory_iterator(staging_)) {
       std::filesystem::rename(entry.path(), final_ / entry.path().filename(), ec);
-      if (ec) throw InputError((final_ / entry.path().filename()).string() + ": cannot be moved in");
+      if (ec)
+        throw InputError((final_ / entry.path().filename()).string() + ": cannot be moved in");
     }
     std::filesystem::remove_all(staging_, ec);
     committed_ = true;
