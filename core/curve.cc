@@ -60,19 +60,27 @@ struct CurveCost {
   }
 };
 
-// Prony's method on the smooth model 1/(p + q x) sampled uniformly: the two real decay rates and
-// amplitudes of its best two-exponential approximation.
-std::optional<Eigen::Vector4d> PronyInitialGuess(const Scaled& data) {
+// Weighted least squares t(y) = p + q x over the points with positive depth.
+template <typename Transform>
+std::optional<Eigen::Vector2d> WeightedLine(const Scaled& data, Transform t) {
   Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
   Eigen::Vector2d atb = Eigen::Vector2d::Zero();
   for (size_t i = 0; i < data.x.size(); ++i) {
     if (data.y[i] <= 0) continue;
     const Eigen::Vector2d row(1.0, data.x[i]);
     ata += data.w[i] * row * row.transpose();
-    atb += data.w[i] * row / data.y[i];
+    atb += data.w[i] * row * t(data.y[i]);
   }
   if (std::abs(ata.determinant()) < 1e-12) return std::nullopt;
-  const Eigen::Vector2d pq = ata.ldlt().solve(atb);
+  return Eigen::Vector2d(ata.ldlt().solve(atb));
+}
+
+// Prony's method on the smooth model 1/(p + q x) sampled uniformly: the two real decay rates and
+// amplitudes of its best two-exponential approximation.
+std::optional<Eigen::Vector4d> PronyInitialGuess(const Scaled& data) {
+  const auto line = WeightedLine(data, [](double y) { return 1.0 / y; });
+  if (!line) return std::nullopt;
+  const Eigen::Vector2d pq = *line;
   const auto [lo, hi] = std::minmax_element(data.x.begin(), data.x.end());
   const double x0 = *lo, span = *hi - *lo;
   if (span <= 0) return std::nullopt;
@@ -112,16 +120,9 @@ std::optional<Eigen::Vector4d> PronyInitialGuess(const Scaled& data) {
 
 // Fallback: a single exponential from log-linear least squares, split into two close terms.
 std::optional<Eigen::Vector4d> LogLinearGuess(const Scaled& data) {
-  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
-  for (size_t i = 0; i < data.x.size(); ++i) {
-    if (data.y[i] <= 0) continue;
-    const Eigen::Vector2d row(1.0, data.x[i]);
-    ata += data.w[i] * row * row.transpose();
-    atb += data.w[i] * row * std::log(data.y[i]);
-  }
-  if (std::abs(ata.determinant()) < 1e-12) return std::nullopt;
-  const Eigen::Vector2d ab = ata.ldlt().solve(atb);
+  const auto line = WeightedLine(data, [](double y) { return std::log(y); });
+  if (!line) return std::nullopt;
+  const Eigen::Vector2d ab = *line;
   const double a = std::exp(ab[0]);
   return Eigen::Vector4d(0.9 * a, ab[1], 0.1 * a, 2.0 * ab[1] - 0.5);
 }
