@@ -99,6 +99,20 @@ TEST_F(CliTest, SegmentWritesLabelsOverlayAndJson) {
   EXPECT_EQ(overlay.type(), CV_8UC3);
 }
 
+TEST_F(CliTest, DetectorFailureIsReportedWithExitOne) {
+  // A wall filling the view: valid input, but no ground plane for the plane method to find.
+  WriteDepthPng(DepthImage(480, 640, 1.5f), P("wall.png"));
+  const Outcome run = Floorbench("segment --method plane --depth " + P("wall.png") + " --labels " +
+                                 P("labels.png"));
+  EXPECT_EQ(run.code, 1) << run.err;
+  const nlohmann::json report = nlohmann::json::parse(run.out);
+  EXPECT_EQ(report["status"], "no_ground_found");
+  EXPECT_FALSE(report["message"].get<std::string>().empty());
+  const cv::Mat labels = cv::imread(P("labels.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(labels.empty());
+  EXPECT_EQ(cv::countNonZero(labels), 0);
+}
+
 TEST_F(CliTest, CalibrateThenFixedPitchAndEveryMethodRuns) {
   const std::string ground = WriteFrame("ground.png", 0, true);
   const std::string depth = WriteFrame("frame.png");
