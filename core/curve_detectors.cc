@@ -16,18 +16,6 @@ std::vector<float> CurveByRow(const DoubleExponential& curve, int rows) {
   return out;
 }
 
-// Narrows [t0, t1] to where 0 <= p + t dp <= hi.
-void ClipToRange(double p, double dp, double hi, double* t0, double* t1) {
-  if (std::abs(dp) < 1e-12) {
-    if (p < 0 || p > hi) *t1 = *t0 - 1;
-    return;
-  }
-  double a = -p / dp, b = (hi - p) / dp;
-  if (a > b) std::swap(a, b);
-  *t0 = std::max(*t0, a);
-  *t1 = std::min(*t1, b);
-}
-
 // Row maximum and valid count in eight independent lanes, a form the compiler vectorises.
 float RowMaxAndCount(const float* __restrict z, int n, int* valid) {
   constexpr int kLanes = 8;
@@ -204,9 +192,8 @@ void RefitOnGround(const DepthImage& depth, const CameraIntrinsics& k, double ro
     // Walk the rotated row: pixel (cx + c t + s vr, cy - s t + c vr), vr = row - cy.
     const double vr = row - k.cy;
     values.clear();
-    double t0 = -depth.cols - depth.rows, t1 = -t0;
-    ClipToRange(k.cx + s * vr, c, depth.cols - 1.0, &t0, &t1);
-    ClipToRange(k.cy + c * vr, -s, depth.rows - 1.0, &t0, &t1);
+    double t0, t1;
+    if (!RotatedRowSpan(vr, s, c, k.cx, k.cy, depth.cols, depth.rows, &t0, &t1)) continue;
     // Every 4th pixel: 160 samples put the median within a tenth of the noise of the row's.
     for (int t = static_cast<int>(std::ceil(t0)); t <= t1; t += 4) {
       const int u = static_cast<int>(k.cx + c * t + s * vr + 0.5);

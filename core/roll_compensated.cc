@@ -12,18 +12,6 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-// Interval of t for which lo <= p + t * dp <= hi, intersected into [t0, t1].
-void ClipLine(double p, double dp, double lo, double hi, double* t0, double* t1) {
-  if (std::abs(dp) < 1e-12) {
-    if (p < lo || p > hi) *t1 = *t0 - 1;
-    return;
-  }
-  double a = (lo - p) / dp, b = (hi - p) / dp;
-  if (a > b) std::swap(a, b);
-  *t0 = std::max(*t0, a);
-  *t1 = std::min(*t1, b);
-}
-
 // Depth bin of every pixel, kNoBin where invalid, so scoring an angle reads one uint16 a sample.
 constexpr std::uint16_t kNoBin = 0xFFFF;
 
@@ -45,10 +33,8 @@ double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
   double score = 0;
   for (double vr = -half; vr <= half; vr += stride) {
     // Rotated row vr: pixel offsets (x, y) = (c t + s vr, -s t + c vr) for t along the row.
-    double t0 = -half, t1 = half;
-    ClipLine(s * vr + grid.cx, c, 0.0, bins.cols - 1.0, &t0, &t1);
-    ClipLine(c * vr + grid.cy, -s, 0.0, bins.rows - 1.0, &t0, &t1);
-    if (t1 < t0) continue;
+    double t0, t1;
+    if (!RotatedRowSpan(vr, s, c, grid.cx, grid.cy, bins.cols, bins.rows, &t0, &t1)) continue;
     const double t_start = std::ceil(t0 / stride) * stride;
     if (t_start > t1) continue;
     const int samples = static_cast<int>(std::floor((t1 - t_start) / stride)) + 1;

@@ -1,5 +1,6 @@
 #include "core/segmentation.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace floorbench {
@@ -38,6 +39,29 @@ void ClassifyByRow(const DepthImage& depth, const std::vector<float>& ground_by_
     hi[r] = static_cast<float>(ground_by_row[r] + band);
   }
   ClassifyByRowBounds(depth, lo, hi, labels);
+}
+
+namespace {
+// Narrows [t0, t1] to where 0 <= p + t dp <= hi.
+void ClipToRange(double p, double dp, double hi, double* t0, double* t1) {
+  if (std::abs(dp) < 1e-12) {
+    if (p < 0 || p > hi) *t1 = *t0 - 1;
+    return;
+  }
+  double a = -p / dp, b = (hi - p) / dp;
+  if (a > b) std::swap(a, b);
+  *t0 = std::max(*t0, a);
+  *t1 = std::min(*t1, b);
+}
+}  // namespace
+
+bool RotatedRowSpan(double vr, double sin_roll, double cos_roll, double cx, double cy, int cols,
+                    int rows, double* t0, double* t1) {
+  *t0 = -static_cast<double>(cols + rows);
+  *t1 = cols + rows;
+  ClipToRange(cx + sin_roll * vr, cos_roll, cols - 1.0, t0, t1);
+  ClipToRange(cy + cos_roll * vr, -sin_roll, rows - 1.0, t0, t1);
+  return *t1 >= *t0;
 }
 
 }  // namespace floorbench
