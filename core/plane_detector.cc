@@ -154,10 +154,10 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
     best_count = count;
     best = model;
     const double ratio = static_cast<double>(count) / result.samples;
-    const double miss = 1.0 - ratio * ratio * ratio;
-    needed = miss <= 0 ? 0
-                       : static_cast<int>(std::ceil(std::log(1 - options.confidence) /
-                                                    std::log(std::max(miss, 1e-12))));
+    const double miss = std::clamp(1.0 - ratio * ratio * ratio, 1e-12, 1.0 - 1e-12);
+    // In double and clamped before the cast: a poor first hypothesis asks for billions.
+    const double n = std::ceil(std::log(1 - options.confidence) / std::log(miss));
+    needed = n >= options.max_iterations ? options.max_iterations : static_cast<int>(n);
   }
   if (best_count < options.min_inliers) {
     MarkFailed(depth, Status::kNoGroundFound,

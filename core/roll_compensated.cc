@@ -27,7 +27,7 @@ double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
   const cv::Mat_<std::uint16_t>& bins = grid.bins;
   const int stride = std::max(1, stride_px / grid.decimation);
   const double s = std::sin(theta), c = std::cos(theta);
-  const double half = 0.5 * std::hypot(bins.cols, bins.rows) + 1;
+  const double half = FarthestCornerDistance(grid.cx, grid.cy, bins.cols, bins.rows) + 1;
   const int cols = bins.cols, last_row = bins.rows - 1;
   const std::uint16_t* data = bins.ptr<std::uint16_t>(0);
   double score = 0;
@@ -95,7 +95,9 @@ std::vector<double> CoarseScores(const BinGrid& grid, const std::vector<double>&
       }
     }
   }
-  const double half = 0.5 * std::hypot(grid.bins.cols, grid.bins.rows) * grid.decimation + 1;
+  const double half =
+      FarthestCornerDistance(grid.cx, grid.cy, grid.bins.cols, grid.bins.rows) * grid.decimation +
+      grid.decimation + 1;
   const int bands = static_cast<int>(2 * half / stride_px) + 2;
   std::vector<std::uint16_t> table(static_cast<size_t>(bands) * bins);
   std::vector<double> scores;
@@ -152,7 +154,8 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
   }
   // Bins count from 0 m, so bin edges do not move with the frame's nearest reading.
   const float inv_bin = static_cast<float>(1.0 / options.histogram_bin_m);
-  const int bins = std::min(static_cast<int>(z_max * inv_bin) + 2, 0xFFFE);
+  // Clamped in floating point: one huge or infinite reading must not overflow the cast.
+  const int bins = static_cast<int>(std::min(z_max * inv_bin, 65000.f)) + 2;
   grid.bins.create(grid_rows, grid_cols);
   for (int v = 0; v < grid_rows; ++v) {
     const float* z = depth.ptr<float>(v * grid.decimation);
@@ -188,7 +191,10 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
   int fi = kFine / 2;
   for (int i = 0; i < kFine; ++i) {
     const double deg = search.best_deg + (i - kFine / 2) * fine_step;
-    fine[i] = ScoreAngle(grid, deg * kDegToRad, options.search_stride_px, counts, touched);
+    // The refinement stays inside the user's angle range.
+    const bool inside = deg >= options.min_angle_deg - 1e-9 && deg <= options.max_angle_deg + 1e-9;
+    fine[i] = inside ? ScoreAngle(grid, deg * kDegToRad, options.search_stride_px, counts, touched)
+                     : -1.0;
     if (fine[i] > fine[fi]) fi = i;
   }
   double fine_best = search.best_deg + (fi - kFine / 2) * fine_step;
@@ -199,7 +205,7 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
           std::clamp(0.5 * (fine[fi - 1] - fine[fi + 1]) / curvature, -0.5, 0.5) * fine_step;
     }
   }
-  search.best_deg = fine_best;
+  search.best_deg = std::clamp(fine_best, options.min_angle_deg, options.max_angle_deg);
   return search;
 }
 
@@ -217,7 +223,8 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   const double s = std::sin(search.best_deg * kDegToRad), c = std::cos(search.best_deg * kDegToRad);
 
   // Rotated rows cy + s x + c y, as integers from row_offset; the envelope is their maximum depth.
-  const double half = 0.5 * std::hypot(depth.cols, depth.rows) + 2;
+  const double half =
+      FarthestCornerDistance(intrinsics.cx, intrinsics.cy, depth.cols, depth.rows) + 2;
   Envelope envelope;
   envelope.row_offset = static_cast<int>(std::floor(intrinsics.cy - half));
   const int rows = static_cast<int>(2 * half) + 2;

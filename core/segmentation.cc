@@ -55,6 +55,12 @@ void ClipToRange(double p, double dp, double hi, double* t0, double* t1) {
 }
 }  // namespace
 
+double FarthestCornerDistance(double cx, double cy, int cols, int rows) {
+  const double dx = std::max(std::abs(cx), std::abs(cols - 1.0 - cx));
+  const double dy = std::max(std::abs(cy), std::abs(rows - 1.0 - cy));
+  return std::hypot(dx, dy);
+}
+
 bool RotatedRowSpan(double vr, double sin_roll, double cos_roll, double cx, double cy, int cols,
                     int rows, double* t0, double* t1) {
   *t0 = -static_cast<double>(cols + rows);

@@ -43,6 +43,10 @@ void ClassifyByRow(const DepthImage& depth, const std::vector<float>& ground_by_
 // Rotated rows (A3, and A2's refit with roll 0): row vr of the image rotated by roll holds pixels
 // (cx + cos(roll) t + sin(roll) vr, cy - sin(roll) t + cos(roll) vr). Sets [t0, t1] to the part
 // inside a cols x rows image; false when the row misses it.
+// Distance from (cx, cy) to the farthest image corner: bounds |rotated row - cy| at any roll, also
+// for a principal point far off the image centre.
+double FarthestCornerDistance(double cx, double cy, int cols, int rows);
+
 bool RotatedRowSpan(double vr, double sin_roll, double cos_roll, double cx, double cy, int cols,
                     int rows, double* t0, double* t1);
 

@@ -54,12 +54,15 @@ Line HoughGroundLine(const cv::Mat1f& vd, const VDisparityOptions& o) {
   return line;
 }
 
-// Weighted least squares x = m v + q over cells near the line; returns the RMS in bins.
-double RefineLine(const cv::Mat1f& vd, const VDisparityOptions& o, Line* line) {
+// Weighted least squares x = m v + q over cells near the line; returns the RMS in bins and the
+// number of rows with a voting cell near the final line.
+double RefineLine(const cv::Mat1f& vd, const VDisparityOptions& o, Line* line, int* rows) {
   double sw = 0, sv = 0, sx = 0, svv = 0, svx = 0;
   auto accumulate = [&](bool fit) {
     double se = 0, w_total = 0;
+    *rows = 0;
     for (int v = 0; v < vd.rows; ++v) {
+      bool supported = false;
       const float* row = vd.ptr<float>(v);
       const double center = line->slope * v + line->intercept;
       const int lo = std::max(1, static_cast<int>(std::floor(center - o.refine_band_bins)));
@@ -68,12 +71,14 @@ double RefineLine(const cv::Mat1f& vd, const VDisparityOptions& o, Line* line) {
       for (int x = lo; x <= hi; ++x) {
         const double w = row[x];
         if (w < o.min_cell_count) continue;
+        supported = true;
         if (fit) {
           sw += w, sv += w * v, sx += w * x, svv += w * v * v, svx += w * v * x;
         } else {
           se += w * (x - center) * (x - center), w_total += w;
         }
       }
+      *rows += supported;
     }
     return w_total > 0 ? std::sqrt(se / w_total) : 0.0;
   };
@@ -102,7 +107,7 @@ void VDisparityOptions::Check() const {
   if (min_angle_deg <= -90 || max_angle_deg >= 90) {
     throw std::invalid_argument("VDisparityOptions: Hough angles must lie in (-90, 90)");
   }
-  if (!(refine_band_bins > 0) || !(reliable_rms_px > 0)) {
+  if (!(refine_band_bins > 0) || !(reliable_rms_px > 0) || min_line_rows < 2) {
     throw std::invalid_argument("VDisparityOptions: refine band and RMS bound must be > 0");
   }
 }
@@ -133,6 +138,11 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
                             static_cast<size_t>(options.max_disparity_percentile * inverse.size()));
   std::nth_element(inverse.begin(), inverse.begin() + k, inverse.end());
   const double d_max = fb * inverse[k] * 1.05;
+  if (!(d_max > 0) || !std::isfinite(d_max)) {
+    MarkFailed(depth, Status::kDegenerate, "no finite disparity range (depths are not finite)",
+               &result);
+    return result;
+  }
   const int bins = options.disparity_bins > 0 ? options.disparity_bins : depth.rows;
   result.bin_width_px = d_max / bins;
   const float to_bin = static_cast<float>(fb / result.bin_width_px);
@@ -167,7 +177,25 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
     return result;
   }
   result.hough_angle_deg = line.angle_deg;
-  result.fit_rms = RefineLine(result.vdisparity, options, &line) * result.bin_width_px;
+  int support = 0;
+  const double rms_bins = RefineLine(result.vdisparity, options, &line, &support);
+  // A wall or a single row also has a strongest Hough cell; it is no ground line.
+  const double refined_deg = std::atan(-line.slope) / kDegToRad;
+  if (refined_deg < options.min_angle_deg - options.angle_step_deg ||
+      refined_deg > options.max_angle_deg + options.angle_step_deg) {
+    MarkFailed(depth, Status::kNoGroundFound,
+               "the fitted ground line left the Hough angle range (" +
+                   std::to_string(refined_deg) + " deg)",
+               &result);
+    return result;
+  }
+  if (support < options.min_line_rows) {
+    MarkFailed(depth, Status::kNoGroundFound,
+               "the ground line is supported by " + std::to_string(support) + " rows only",
+               &result);
+    return result;
+  }
+  result.fit_rms = rms_bins * result.bin_width_px;
   result.reliable = result.fit_rms <= options.reliable_rms_px;
   result.slope_px = line.slope * result.bin_width_px;
   result.intercept_px = line.intercept * result.bin_width_px;

@@ -23,6 +23,7 @@ struct VDisparityOptions {
   bool refine = true;
   double refine_band_bins = 3.0;
   double reliable_rms_px = 0.5;  // RMS (disparity px) of voting cells about the line
+  int min_line_rows = 20;        // rows with a voting cell near the line, or no ground
   void Check() const;
 };
 

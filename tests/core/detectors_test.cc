@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/curve_detectors.h"
 #include "core/depth_io.h"
@@ -215,6 +216,45 @@ TEST(AllMethods, DegenerateFramesGiveStatus) {
   const PlaneDetectionResult plane = DetectPlane(wall, kK);
   EXPECT_EQ(plane.status, Status::kNoGroundFound);
   EXPECT_EQ(cv::countNonZero(plane.labels == 1), 0);
+}
+
+TEST(RollCompensated, OffCentrePrincipalPointAndExtremeDepths) {
+  // A cropped frame keeps its principal point: rotated rows then reach far past the centre.
+  CameraIntrinsics k = kK;
+  k.cx = 60;
+  k.cy = 40;
+  const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), Pose({0.6, 30}, 9), k);
+  CurveDetectionResult a3 = DetectRollCompensated(frame.depth, k);
+  ASSERT_TRUE(a3.ok()) << a3.message;
+  EXPECT_NEAR(a3.roll_deg, 9, 1.0);
+  // One infinite and one absurd reading must not break the histograms.
+  DepthImage odd = frame.depth.clone();
+  odd(300, 300) = std::numeric_limits<float>::infinity();
+  odd(310, 310) = 1e12f;
+  a3 = DetectRollCompensated(odd, k);
+  EXPECT_TRUE(a3.ok()) << a3.message;
+}
+
+TEST(RollCompensated, RollStaysInsideTheAngleRange) {
+  CameraIntrinsics tiny{580.0 / 80, 580.0 / 80, 3.5, 2.5, 8, 6};
+  const AnalyticFrame frame = RenderAnalytic(FloorOnly(), Pose({0.6, 30}), tiny);
+  RollCompensatedOptions options;
+  options.min_angle_deg = -10;
+  options.max_angle_deg = 10;
+  const RollSearch search = SearchRoll(frame.depth, tiny, options);
+  EXPECT_GE(search.best_deg, -10.0);
+  EXPECT_LE(search.best_deg, 10.0);
+}
+
+TEST(VDisparity, WallsSingleRowsAndInfiniteDepthAreNoGround) {
+  const VDisparityResult wall = DetectVDisparity(DepthImage(kK.height, kK.width, 2.0f), kK);
+  EXPECT_EQ(wall.status, Status::kNoGroundFound) << wall.message;
+  EXPECT_EQ(cv::countNonZero(wall.labels), 0);
+  DepthImage one_row(kK.height, kK.width, 0.f);
+  one_row.row(400).setTo(1.2f);
+  EXPECT_FALSE(DetectVDisparity(one_row, kK).ok());
+  const DepthImage infinite(kK.height, kK.width, std::numeric_limits<float>::infinity());
+  EXPECT_FALSE(DetectVDisparity(infinite, kK).ok());
 }
 
 }  // namespace

@@ -127,5 +127,14 @@ TEST(PlaneDetector, IsDeterministicForASeed) {
   EXPECT_EQ(cv::countNonZero(a.labels != b.labels), 0);
 }
 
+TEST(PlaneDetector, PoorFirstHypothesisDoesNotCutTheSearchShort) {
+  // Random inverse depth: any plane explains a sliver, so RANSAC must use its whole budget.
+  DepthImage random(kK.height, kK.width);
+  cv::RNG rng(3);
+  rng.fill(random, cv::RNG::UNIFORM, 0.5, 6.0);
+  const PlaneDetectionResult searched = DetectPlane(random, kK);
+  EXPECT_GE(searched.iterations, 100) << StatusName(searched.status);
+}
+
 }  // namespace
 }  // namespace floorbench
