@@ -95,6 +95,10 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
 }
 
 void WriteIntrinsics(const CameraIntrinsics& k, const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw InputError(path + ": cannot be written (no such folder)");
+  }
   cv::FileStorage fs(path, cv::FileStorage::WRITE);
   if (!fs.isOpened()) throw InputError(path + ": cannot be written");
   fs << "fx" << k.fx << "fy" << k.fy << "cx" << k.cx << "cy" << k.cy << "width" << k.width

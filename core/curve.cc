@@ -268,10 +268,11 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
 
 void WriteReferenceCurve(const ReferenceCurve& ref, const std::string& path) {
   // FileStorage picks JSON/YAML from the extension; write beside the target, then rename.
-  const std::filesystem::path target(path);
-  const std::string tmp =
-      (target.parent_path() / ("." + target.stem().string() + ".tmp" + target.extension().string()))
-          .string();
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw InputError(path + ": cannot be written (no such folder)");
+  }
+  const std::string tmp = TemporaryPathFor(path);
   {
     cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
     if (!fs.isOpened()) throw InputError(path + ": cannot be written");
@@ -307,8 +308,16 @@ ReferenceCurve ReadReferenceCurve(const std::string& path) {
   ref.curve = {number("a"), number("b"), number("c"), number("d")};
   if (!ref.curve.IsFinite()) throw InputError(path + ": curve coefficients are not finite");
   if (!fs["rms_m"].empty()) ref.rms_m = number("rms_m");
-  if (!fs["width"].empty()) ref.width = static_cast<int>(number("width"));
-  if (!fs["height"].empty()) ref.height = static_cast<int>(number("height"));
+  auto size = [&](const char* key) {
+    if (fs[key].empty()) return 0;
+    const double value = number(key);
+    if (!(value >= 1 && value <= 16384) || value != std::floor(value)) {
+      throw InputError(path + ": '" + key + "' must be a whole number of pixels in 1..16384");
+    }
+    return static_cast<int>(value);
+  };
+  ref.width = size("width");
+  ref.height = size("height");
   if (!fs["source"].empty()) ref.source = static_cast<std::string>(fs["source"]);
   return ref;
 }

@@ -113,20 +113,36 @@ void WriteDepthPng(const DepthImage& depth, const std::string& path, double dept
 }
 
 void WriteImageAtomic(const cv::Mat& image, const std::string& path) {
-  const std::string tmp = TempPathFor(path);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(tmp, image);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  std::error_code ec;
-  if (ok) fs::rename(tmp, path, ec);
-  if (!ok || ec) {
-    fs::remove(tmp, ec);
+  WriteImagesAtomic({{image, path}});
+}
+
+void WriteImagesAtomic(const std::vector<std::pair<cv::Mat, std::string>>& images) {
+  std::vector<std::string> temps;
+  auto fail = [&](const std::string& path) {
+    std::error_code ec;
+    for (const std::string& tmp : temps) fs::remove(tmp, ec);
     throw InputError(path + ": cannot be written");
+  };
+  for (const auto& [image, path] : images) {
+    const fs::path parent = fs::path(path).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent)) fail(path + " (no such folder)");
+    temps.push_back(TempPathFor(path));
+    bool ok = false;
+    try {
+      ok = cv::imwrite(temps.back(), image);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok) fail(path);
+  }
+  for (size_t i = 0; i < images.size(); ++i) {
+    std::error_code ec;
+    fs::rename(temps[i], images[i].second, ec);
+    if (ec) fail(images[i].second);
   }
 }
+
+std::string TemporaryPathFor(const std::string& path) { return TempPathFor(path); }
 
 void WriteTextAtomic(const std::string& text, const std::string& path) {
   const std::string tmp = TempPathFor(path);

@@ -3,6 +3,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/camera.h"
@@ -33,8 +34,13 @@ void WriteDepthPng(const DepthImage& depth, const std::string& path, double dept
 // Writes any image cv::imwrite can encode, to a temporary file in the same folder, then renames it,
 // so a reader never sees a partial file. Throws InputError when it cannot.
 void WriteImageAtomic(const cv::Mat& image, const std::string& path);
+// Several images that belong together (labels and overlay): all are written to temporary files
+// first and renamed only when every one was written, so a failure leaves none of them.
+void WriteImagesAtomic(const std::vector<std::pair<cv::Mat, std::string>>& images);
 // Same for text.
 void WriteTextAtomic(const std::string& text, const std::string& path);
+// A hidden temporary name beside `path` with its extension (writers pick formats by it).
+std::string TemporaryPathFor(const std::string& path);
 
 // Depth frames in a folder (.png, .exr), sorted by name. Throws InputError if it is not a folder.
 std::vector<std::string> ListDepthFrames(const std::string& folder);

@@ -184,8 +184,8 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
   if (refined_deg < options.min_angle_deg - options.angle_step_deg ||
       refined_deg > options.max_angle_deg + options.angle_step_deg) {
     MarkFailed(depth, Status::kNoGroundFound,
-               "the fitted ground line left the Hough angle range (" +
-                   std::to_string(refined_deg) + " deg)",
+               "the fitted ground line left the Hough angle range (" + std::to_string(refined_deg) +
+                   " deg)",
                &result);
     return result;
   }

@@ -193,6 +193,51 @@ TEST_F(CliTest, BadInputsGiveOneLineAndExitTwo) {
   EXPECT_FALSE(fs::exists(P("ref2.json")));
 }
 
+TEST_F(CliTest, OutputsNeverOverwriteInputsOrAppearHalfWritten) {
+  const std::string good = WriteFrame("good.png");
+  // The overlay cannot be written: the labels must not be left behind either.
+  ExpectBadInput(Floorbench("segment --method a2 --depth " + good + " --labels " + P("labels.png") +
+                            " --overlay " + P("missing/overlay.png")),
+                 "overlay.png", "no such folder");
+  ExpectBadInput(Floorbench("segment --method a2 --depth " + good + " --labels " + good), good,
+                 "names the input");
+  ExpectBadInput(Floorbench("segment --method a2 --depth " + good + " --labels " + P("x.png") +
+                            " --overlay " + P("x.png")),
+                 "x.png", "same path");
+  EXPECT_FALSE(fs::exists(P("x.png")));
+  fs::create_directories(P("frames"));
+  WriteFrame("frames/0.png");
+  ExpectBadInput(
+      Floorbench("segment --method a2 --depth " + P("frames") + " --labels " + P("frames")),
+      "frames", "names the input");
+  EXPECT_EQ(cv::imread(P("frames/0.png"), cv::IMREAD_UNCHANGED).type(), CV_16UC1);
+}
+
+TEST_F(CliTest, FolderWithAnUnsegmentableFrameExitsOneAndKeepsTheRest) {
+  fs::create_directories(P("frames"));
+  WriteFrame("frames/0.png");
+  WriteDepthPng(DepthImage(480, 640, 1.5f), P("frames/1.png"));  // a wall: no ground plane
+  const Outcome run =
+      Floorbench("segment --method plane --depth " + P("frames") + " --labels " + P("out"));
+  EXPECT_EQ(run.code, 1) << run.err;
+  EXPECT_NE(run.err.find("1 of 2 frames"), std::string::npos) << run.err;
+  EXPECT_TRUE(fs::exists(P("out/0.png")));
+  EXPECT_TRUE(fs::exists(P("out/1.png")));
+  EXPECT_NE(run.out.find("no_ground_found"), std::string::npos);
+}
+
+TEST_F(CliTest, CalibrateAndReferenceValuesAreChecked) {
+  const std::string ground = WriteFrame("ground.png", 0, true);
+  ExpectBadInput(Floorbench("calibrate --depth " + ground + " --loss nan --out " + P("r.json")),
+                 "--loss", "finite");
+  ExpectBadInput(Floorbench("calibrate --depth " + ground + " --out " + P("nowhere/r.json")),
+                 "r.json", "no such folder");
+  std::ofstream(P("huge.json")) << R"({"a": 1, "b": 0, "c": 0, "d": 0, "height": 1e12})";
+  ExpectBadInput(Floorbench("segment --method a1 --reference " + P("huge.json") + " --depth " +
+                            ground + " --labels " + P("labels.png")),
+                 "huge.json", "height");
+}
+
 TEST_F(CliTest, DemoPrintsTableAndWritesPictures) {
   const Outcome run = Floorbench("demo --repeats 1 --out " + P("demo"));
   ASSERT_EQ(run.code, 0) << run.err;

@@ -1,4 +1,5 @@
 // floorbench segment: one frame or a folder of frames through one detector.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -54,12 +55,30 @@ MethodParameters Parameters(const SegmentArgs& args, const DepthImage* first_fra
   return p;
 }
 
+// Refuses outputs that would overwrite the input or each other.
+void CheckDistinctPaths(const SegmentArgs& args) {
+  auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ec;
+    return !a.empty() && !b.empty() &&
+           std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+  };
+  if (same(args.labels, args.depth)) throw InputError(args.labels + ": --labels names the input");
+  if (same(args.overlay, args.depth)) {
+    throw InputError(args.overlay + ": --overlay names the input");
+  }
+  if (same(args.overlay, args.labels)) {
+    throw InputError(args.overlay + ": --overlay and --labels name the same path");
+  }
+}
+
 int SegmentFile(const SegmentArgs& args, CameraIntrinsics k) {
   const DepthImage depth = LoadFrame(args.depth, &k, args.depth_scale, !args.intrinsics.empty());
   const MethodRun run = RunMethod(ParseMethod(args.method), depth, k, Parameters(args, &depth));
-  WriteImageAtomic(run.result.labels, args.labels);
-  if (!args.overlay.empty())
-    WriteImageAtomic(RenderOverlay(depth, run.result.labels), args.overlay);
+  std::vector<std::pair<cv::Mat, std::string>> outputs = {{run.result.labels, args.labels}};
+  if (!args.overlay.empty()) {
+    outputs.emplace_back(RenderOverlay(depth, run.result.labels), args.overlay);
+  }
+  WriteImagesAtomic(outputs);
   nlohmann::json report = run.report;
   report["file"] = args.depth;
   std::cout << report.dump() << std::endl;
@@ -77,6 +96,7 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   const Method method = ParseMethod(args.method);
   ProgressBar progress("segment " + args.method, static_cast<int>(frames.size()));
   std::vector<std::string> lines;
+  int failed = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     const DepthImage depth = LoadFrame(frames[i], &k, args.depth_scale, !args.intrinsics.empty());
     if (!parameters) parameters = Parameters(args, &depth);
@@ -87,6 +107,7 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
     nlohmann::json report = run.report;
     report["file"] = frames[i];
     lines.push_back(report.dump());
+    failed += !run.result.ok();
     progress.Update(static_cast<int>(i + 1));
   }
   progress.Finish();
@@ -94,7 +115,12 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   if (overlays) overlays->Commit();
   for (const std::string& line : lines) std::cout << line << '\n';
   std::cout.flush();
-  return 0;
+  // Frames the detector could not segment have all-invalid labels and their status in the JSON.
+  if (failed > 0) {
+    std::fprintf(stderr, "floorbench: %d of %zu frames without a ground model (see status)\n",
+                 failed, frames.size());
+  }
+  return failed > 0 ? 1 : 0;
 }
 
 }  // namespace
@@ -102,6 +128,7 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
 int RunSegment(const SegmentArgs& args) {
   const CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
   DepthReadOptions{args.depth_scale}.Check();
+  CheckDistinctPaths(args);
   if (std::filesystem::is_directory(args.depth)) return SegmentFolder(args, k);
   return SegmentFile(args, k);
 }
@@ -109,7 +136,9 @@ int RunSegment(const SegmentArgs& args) {
 int RunCalibrate(const CalibrateArgs& args) {
   CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
   const DepthImage depth = LoadFrame(args.depth, &k, args.depth_scale, !args.intrinsics.empty());
-  if (args.loss_scale_m < 0) throw InputError("--loss must be >= 0");
+  if (!(args.loss_scale_m >= 0) || !std::isfinite(args.loss_scale_m)) {
+    throw InputError("--loss must be a finite number >= 0 (metres; 0 = least squares)");
+  }
   CurveFitOptions options;
   options.loss_scale_m = args.loss_scale_m;
   const CurveFitSummary fit = CalibrateReferenceCurve(depth, options);
