@@ -5,8 +5,6 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "core/depth_io.h"
-
 namespace floorbench {
 namespace {
 
@@ -214,10 +212,6 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
                                            const RollCompensatedOptions& options) {
   options.Check();
   CurveDetectionResult result;
-  if (CountValid(depth) == 0) {
-    MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
-    return result;
-  }
   const RollSearch search = SearchRoll(depth, intrinsics, options);
   result.roll_deg = search.best_deg;
   const double s = std::sin(search.best_deg * kDegToRad), c = std::cos(search.best_deg * kDegToRad);
@@ -257,6 +251,11 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
       ++run;
     }
     flush();
+  }
+  if (std::all_of(valid.begin(), valid.end(), [](int n) { return n == 0; })) {
+    MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
+    result.roll_deg = 0;
+    return result;
   }
   for (int i = 0; i < rows; ++i) {
     if (valid[i] < options.pitch.min_valid_per_row) envelope.value[i] = 0.f;

@@ -18,31 +18,34 @@ struct Line {
   bool found = false;
 };
 
-// Weighted Hough transform over cells of the V-disparity image, normal angle in [min, max].
-Line HoughGroundLine(const cv::Mat1f& vd, const VDisparityOptions& o) {
+// A V-disparity cell with enough pixels to vote: row v, disparity column x, pixel count w.
+struct Cell {
+  float v, x, w;
+};
+
+// Weighted Hough transform over the voting cells, normal angle in [min, max].
+Line HoughGroundLine(const std::vector<Cell>& cells, int rows, int cols,
+                     const VDisparityOptions& o) {
   const int angles = static_cast<int>((o.max_angle_deg - o.min_angle_deg) / o.angle_step_deg) + 1;
-  const double rho_max = std::hypot(vd.rows, vd.cols);
+  const double rho_max = std::hypot(rows, cols);
   const int rhos = static_cast<int>(2 * rho_max / o.rho_step) + 1;
+  std::vector<float> acc(static_cast<size_t>(angles) * rhos, 0.f);
   std::vector<double> cosines(angles), sines(angles);
   for (int a = 0; a < angles; ++a) {
     const double theta = (o.min_angle_deg + a * o.angle_step_deg) * kDegToRad;
     cosines[a] = std::cos(theta);
     sines[a] = std::sin(theta);
-  }
-  std::vector<float> acc(static_cast<size_t>(angles) * rhos, 0.f);
-  for (int v = 0; v < vd.rows; ++v) {
-    const float* row = vd.ptr<float>(v);
-    for (int x = 1; x < vd.cols; ++x) {  // column 0: disparity ~0, depth beyond any floor
-      if (row[x] < o.min_cell_count) continue;
-      for (int a = 0; a < angles; ++a) {
-        const int r = static_cast<int>((x * cosines[a] + v * sines[a] + rho_max) / o.rho_step);
-        acc[static_cast<size_t>(a) * rhos + r] += row[x];
-      }
-    }
+    // Angle-major, so one angle's votes go to one accumulator row.
+    const float c = static_cast<float>(cosines[a] / o.rho_step);
+    const float s = static_cast<float>(sines[a] / o.rho_step);
+    const float offset = static_cast<float>(rho_max / o.rho_step);
+    float* row = &acc[static_cast<size_t>(a) * rhos];
+    for (const Cell& cell : cells)
+      row[static_cast<int>(cell.x * c + cell.v * s + offset)] += cell.w;
   }
   const auto best = std::max_element(acc.begin(), acc.end());
   Line line;
-  if (*best <= 0.f) return line;
+  if (acc.empty() || *best <= 0.f) return line;
   const int a = static_cast<int>((best - acc.begin()) / rhos);
   const double rho = ((best - acc.begin()) % rhos + 0.5) * o.rho_step - rho_max;
   // x cos + v sin = rho  ->  x = (rho - v sin) / cos; cos > 0 over the allowed angles.
@@ -54,43 +57,36 @@ Line HoughGroundLine(const cv::Mat1f& vd, const VDisparityOptions& o) {
   return line;
 }
 
-// Weighted least squares x = m v + q over cells near the line; returns the RMS in bins and the
-// number of rows with a voting cell near the final line.
-double RefineLine(const cv::Mat1f& vd, const VDisparityOptions& o, Line* line, int* rows) {
-  double sw = 0, sv = 0, sx = 0, svv = 0, svx = 0;
-  auto accumulate = [&](bool fit) {
-    double se = 0, w_total = 0;
-    *rows = 0;
-    for (int v = 0; v < vd.rows; ++v) {
-      bool supported = false;
-      const float* row = vd.ptr<float>(v);
-      const double center = line->slope * v + line->intercept;
-      const int lo = std::max(1, static_cast<int>(std::floor(center - o.refine_band_bins)));
-      const int hi =
-          std::min(vd.cols - 1, static_cast<int>(std::ceil(center + o.refine_band_bins)));
-      for (int x = lo; x <= hi; ++x) {
-        const double w = row[x];
-        if (w < o.min_cell_count) continue;
-        supported = true;
-        if (fit) {
-          sw += w, sv += w * v, sx += w * x, svv += w * v * v, svx += w * v * x;
-        } else {
-          se += w * (x - center) * (x - center), w_total += w;
-        }
-      }
-      *rows += supported;
-    }
-    return w_total > 0 ? std::sqrt(se / w_total) : 0.0;
+// Weighted least squares x = m v + q over the cells near the line; returns the RMS in bins and
+// the number of rows with a voting cell near the final line.
+double RefineLine(const std::vector<Cell>& cells, int rows, const VDisparityOptions& o, Line* line,
+                  int* supported_rows) {
+  auto near = [&](const Cell& cell) {
+    return std::abs(cell.x - (line->slope * cell.v + line->intercept)) <= o.refine_band_bins;
   };
   if (o.refine) {
-    accumulate(true);
+    double sw = 0, sv = 0, sx = 0, svv = 0, svx = 0;
+    for (const Cell& c : cells) {
+      if (!near(c)) continue;
+      sw += c.w, sv += c.w * c.v, sx += c.w * c.x, svv += c.w * c.v * c.v, svx += c.w * c.v * c.x;
+    }
     const double det = sw * svv - sv * sv;
     if (sw > 0 && std::abs(det) > 1e-9 * sw * sw) {
       line->slope = (sw * svx - sv * sx) / det;
       line->intercept = (sx - line->slope * sv) / sw;
     }
   }
-  return accumulate(false);
+  double se = 0, w_total = 0;
+  std::vector<bool> supported(rows, false);
+  for (const Cell& c : cells) {
+    if (!near(c)) continue;
+    const double e = c.x - (line->slope * c.v + line->intercept);
+    se += c.w * e * e;
+    w_total += c.w;
+    supported[static_cast<int>(c.v)] = true;
+  }
+  *supported_rows = static_cast<int>(std::count(supported.begin(), supported.end(), true));
+  return w_total > 0 ? std::sqrt(se / w_total) : 0.0;
 }
 
 }  // namespace
@@ -126,7 +122,7 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
       if (depth(v, u) > 0.f) inverse.push_back(1.f / depth(v, u));
     }
   }
-  if (CountValid(depth) == 0) {
+  if (inverse.size() < 16 && CountValid(depth) == 0) {
     MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
     return result;
   }
@@ -148,12 +144,13 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
   const float to_bin = static_cast<float>(fb / result.bin_width_px);
 
   result.vdisparity = cv::Mat1f(depth.rows, bins, 0.f);
-  // Neighbouring pixels fall in the same bin: four interleaved counters break the chain of
+  // Neighbouring pixels fall in the same bin: eight interleaved counters break the chain of
   // increments through one memory cell. Bin `bins` collects what lies beyond the axis.
-  constexpr int kLanes = 4;
+  constexpr int kLanes = 8;
   std::vector<std::uint16_t> lanes(static_cast<size_t>(kLanes) * (bins + 1));
   const int cols = depth.cols;
   std::vector<std::int32_t> bin_of(cols);
+  std::vector<Cell> cells;
   for (int v = 0; v < depth.rows; ++v) {
     const float* __restrict z = depth.ptr<float>(v);
     std::int32_t* __restrict x = bin_of.data();
@@ -167,18 +164,25 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
     for (int u = 0; u < cols; ++u) ++lanes[(u & (kLanes - 1)) * (bins + 1) + x[u]];
     float* hist = result.vdisparity.ptr<float>(v);
     for (int x = 0; x < bins; ++x) {
-      hist[x] = static_cast<float>(lanes[x] + lanes[(bins + 1) + x] + lanes[2 * (bins + 1) + x] +
-                                   lanes[3 * (bins + 1) + x]);
+      int sum = 0;
+      for (int l = 0; l < kLanes; ++l) sum += lanes[l * (bins + 1) + x];
+      hist[x] = static_cast<float>(sum);
+    }
+    // Column 0 (disparity ~0: depth beyond any floor) does not vote.
+    for (int x = 1; x < bins; ++x) {
+      if (hist[x] >= options.min_cell_count) {
+        cells.push_back({static_cast<float>(v), static_cast<float>(x), hist[x]});
+      }
     }
   }
-  Line line = HoughGroundLine(result.vdisparity, options);
+  Line line = HoughGroundLine(cells, depth.rows, bins, options);
   if (!line.found) {
     MarkFailed(depth, Status::kNoGroundFound, "no ground line in the Hough angle range", &result);
     return result;
   }
   result.hough_angle_deg = line.angle_deg;
   int support = 0;
-  const double rms_bins = RefineLine(result.vdisparity, options, &line, &support);
+  const double rms_bins = RefineLine(cells, depth.rows, options, &line, &support);
   // A wall or a single row also has a strongest Hough cell; it is no ground line.
   const double refined_deg = std::atan(-line.slope) / kDegToRad;
   if (refined_deg < options.min_angle_deg - options.angle_step_deg ||
