@@ -68,24 +68,76 @@ std::vector<DemoFrame> MakeFrames(unsigned seed, const CameraIntrinsics& k) {
   return frames;
 }
 
+// A1's reference: a ground-only frame at the level pose, with its own noise.
+ReferenceCurve DemoReference(const CameraPose& pose, unsigned seed, const CameraIntrinsics& k) {
+  AnalyticScene floor_only;
+  floor_only.max_range_m = DemoScene().max_range_m;
+  AnalyticFrame ground = RenderAnalytic(floor_only, pose, k);
+  KinectNoiseOptions noise;
+  noise.seed = seed;
+  AddKinectNoise(noise, k, &ground.depth);
+  const CurveFitSummary fit = CalibrateReferenceCurve(ground.depth);
+  if (!fit.ok()) throw std::runtime_error("demo calibration failed: " + fit.message);
+  return ReferenceCurve{fit.curve, fit.rms_m, k.width, k.height, "demo ground-only"};
+}
+
+// Runs a method `repeats` times; returns the last run and the median time.
+MethodRun MedianRun(Method method, const DemoFrame& f, const CameraIntrinsics& k,
+                    const MethodParameters& parameters, int repeats, double* median_ms) {
+  std::vector<double> times;
+  MethodRun run;
+  for (int i = 0; i < repeats; ++i) {
+    run = RunMethod(method, f.frame.depth, k, parameters);
+    times.push_back(run.milliseconds);
+  }
+  std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
+  *median_ms = times[times.size() / 2];
+  return run;
+}
+
+// The table's last column: the roll A3 found, the pose the plane found, or a failure's status.
+std::string Notes(Method method, const MethodRun& run) {
+  char buf[96] = "";
+  if (!run.result.ok()) {
+    std::snprintf(buf, sizeof buf, "status %s", run.report["status"].get<std::string>().c_str());
+  } else if (method == Method::kA3) {
+    std::snprintf(buf, sizeof buf, "roll found %.1f deg", run.report["roll_deg"].get<double>());
+  } else if (method == Method::kPlane) {
+    std::snprintf(buf, sizeof buf, "h %.3f m, pitch %.2f, roll %.2f",
+                  run.report["model"]["height_m"].get<double>(),
+                  run.report["model"]["pitch_deg"].get<double>(),
+                  run.report["model"]["roll_deg"].get<double>());
+  }
+  return std::string(buf) + (run.result.reliable ? "" : " (unreliable)");
+}
+
+// One row per frame (exact labels, then each method) at half size, and a legend.
+cv::Mat Montage(const std::vector<cv::Mat3b>& tiles, int columns) {
+  std::vector<cv::Mat> rows;
+  for (size_t first = 0; first + columns <= tiles.size(); first += columns) {
+    std::vector<cv::Mat> row;
+    for (int c = 0; c < columns; ++c) {
+      cv::Mat small;
+      cv::resize(tiles[first + c], small, {}, 0.5, 0.5, cv::INTER_AREA);
+      row.push_back(small);
+    }
+    cv::Mat joined;
+    cv::hconcat(row, joined);
+    rows.push_back(joined);
+  }
+  rows.push_back(Legend(rows[0].cols));
+  cv::Mat montage;
+  cv::vconcat(rows, montage);
+  return montage;
+}
+
 }  // namespace
 
 int RunDemo(const DemoArgs& args) {
   const CameraIntrinsics k = KinectV1DepthIntrinsics();
-  std::vector<DemoFrame> frames = MakeFrames(args.seed, k);
-
-  // A1's reference: a ground-only frame at the level pose, with its own noise.
-  AnalyticScene floor_only;
-  floor_only.max_range_m = DemoScene().max_range_m;
-  AnalyticFrame ground = RenderAnalytic(floor_only, frames[0].pose, k);
-  KinectNoiseOptions ground_noise;
-  ground_noise.seed = args.seed + 100;
-  AddKinectNoise(ground_noise, k, &ground.depth);
-  const CurveFitSummary fit = CalibrateReferenceCurve(ground.depth);
-  if (!fit.ok()) throw std::runtime_error("demo calibration failed: " + fit.message);
+  const std::vector<DemoFrame> frames = MakeFrames(args.seed, k);
   MethodParameters parameters;
-  parameters.reference =
-      ReferenceCurve{fit.curve, fit.rms_m, k.width, k.height, "demo ground-only"};
+  parameters.reference = DemoReference(frames[0].pose, args.seed + 100, k);
 
   StagedFolder out(args.out);
   nlohmann::json summary = {{"frames", nlohmann::json::array()},
@@ -111,36 +163,13 @@ int RunDemo(const DemoArgs& args) {
     tiles.push_back(Captioned(truth, f.name + ": exact labels"));
     for (const std::string& name : MethodNames()) {
       const Method method = ParseMethod(name);
-      std::vector<double> times;
-      MethodRun run;
-      for (int i = 0; i < args.repeats; ++i) {
-        run = RunMethod(method, f.frame.depth, k, parameters);
-        times.push_back(run.milliseconds);
-      }
-      std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
-      const double ms = times[times.size() / 2];
+      double ms = 0;
+      const MethodRun run = MedianRun(method, f, k, parameters, args.repeats, &ms);
       const LabelScore score = ScoreLabels(run.result.labels, f.frame.labels);
-      std::string notes =
-          run.result.ok() ? "" : "status " + run.report["status"].get<std::string>();
-      if (run.report.contains("roll_deg")) {
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "roll found %.1f deg", run.report["roll_deg"].get<double>());
-        notes = buf;
-      }
-      if (method == Method::kPlane && run.result.ok()) {
-        char buf[96];
-        std::snprintf(buf, sizeof buf, "h %.3f m, pitch %.2f, roll %.2f",
-                      run.report["model"]["height_m"].get<double>(),
-                      run.report["model"]["pitch_deg"].get<double>(),
-                      run.report["model"]["roll_deg"].get<double>());
-        notes = buf;
-      }
-      const std::string unit =
-          (method == Method::kVDisparity || method == Method::kPlane) ? "px" : "m";
-      std::fprintf(stdout, "\r%-7s %-8s %8.2f%% %9.2f%% %9.3f %7.3f%-2s  %s%s\n", name.c_str(),
-                   f.name.c_str(), 100 * score.Accuracy(), 100 * score.LabelAccuracy(), ms,
-                   run.result.fit_rms, unit.c_str(), notes.c_str(),
-                   run.result.reliable ? "" : " (unreliable)");
+      const char* unit = (method == Method::kVDisparity || method == Method::kPlane) ? "px" : "m";
+      std::printf("\r%-7s %-8s %8.2f%% %9.2f%% %9.3f %7.3f%-2s  %s\n", name.c_str(), f.name.c_str(),
+                  100 * score.Accuracy(), 100 * score.LabelAccuracy(), ms, run.result.fit_rms, unit,
+                  Notes(method, run).c_str());
       std::fflush(stdout);
       const cv::Mat3b overlay = RenderOverlay(f.frame.depth, run.result.labels);
       WriteImageAtomic(overlay, out.Path(f.name + "_" + name + ".png"));
@@ -158,24 +187,8 @@ int RunDemo(const DemoArgs& args) {
     }
   }
   progress.Finish();
-  // Montage: one row per frame, truth then each method, half size.
-  const int columns = static_cast<int>(MethodNames().size()) + 1;
-  std::vector<cv::Mat> rows;
-  for (size_t r = 0; r < frames.size(); ++r) {
-    std::vector<cv::Mat> row;
-    for (int c = 0; c < columns; ++c) {
-      cv::Mat small;
-      cv::resize(tiles[r * columns + c], small, {}, 0.5, 0.5, cv::INTER_AREA);
-      row.push_back(small);
-    }
-    cv::Mat joined;
-    cv::hconcat(row, joined);
-    rows.push_back(joined);
-  }
-  rows.push_back(Legend(rows[0].cols));
-  cv::Mat montage;
-  cv::vconcat(rows, montage);
-  WriteImageAtomic(montage, out.Path("montage.png"));
+  WriteImageAtomic(Montage(tiles, static_cast<int>(MethodNames().size()) + 1),
+                   out.Path("montage.png"));
   WriteTextAtomic(summary.dump(2) + "\n", out.Path("summary.json"));
   out.Commit();
   std::printf(
