@@ -17,6 +17,7 @@
 #include "core/analytic_scene.h"
 #include "core/curve_detectors.h"
 #include "core/depth_io.h"
+#include "tests/testing/temp_dir_test.h"
 
 namespace floorbench {
 namespace {
@@ -148,20 +149,10 @@ TEST(FitDoubleExponential, RowsOutsideTheImageStillFit) {
   EXPECT_NEAR(fit.curve(300), truth(300), 1e-5);
 }
 
-class ReferenceCurveFile : public ::testing::Test {
+class ReferenceCurveFile : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("floorbench_curve_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Write(const std::string& name, const std::string& text) const {
-    std::ofstream(Path(name)) << text;
-    return Path(name);
+    return WriteText(name, text);
   }
   void ExpectInputError(const std::string& path) const {
     try {
@@ -171,7 +162,6 @@ class ReferenceCurveFile : public ::testing::Test {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     }
   }
-  fs::path dir_;
 };
 
 TEST_F(ReferenceCurveFile, RoundTripsJsonAndYaml) {

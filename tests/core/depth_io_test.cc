@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/testing/temp_dir_test.h"
+
 namespace floorbench {
 namespace {
 
@@ -21,26 +23,10 @@ namespace fs = std::filesystem;
 
 const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 
-class DepthIo : public ::testing::Test {
+class DepthIo : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    // OpenCV reads this once, at its first EXR use in the process.
-    ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 1);
-    dir_ = fs::temp_directory_path() /
-           ("floorbench_depth_io_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Imwrite(const std::string& name, const cv::Mat& image) const {
     EXPECT_TRUE(cv::imwrite(Path(name), image)) << name;
-    return Path(name);
-  }
-  std::string WriteText(const std::string& name, const std::string& text) const {
-    std::ofstream(Path(name), std::ios::binary) << text;
     return Path(name);
   }
   std::vector<std::string> Entries() const {
@@ -49,8 +35,6 @@ class DepthIo : public ::testing::Test {
     std::sort(names.begin(), names.end());
     return names;
   }
-
-  fs::path dir_;
 };
 
 // Expects `f` to throw InputError whose message names `path`.

@@ -12,6 +12,7 @@
 
 #include "core/analytic_scene.h"
 #include "core/depth_io.h"
+#include "tests/testing/temp_dir_test.h"
 
 namespace floorbench {
 namespace {
@@ -22,19 +23,9 @@ struct Outcome {
   std::string out, err;
 };
 
-class CliTest : public ::testing::Test {
+class CliTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("floorbench_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 1);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string P(const std::string& name) const { return (dir_ / name).string(); }
+  std::string P(const std::string& name) const { return Path(name); }
 
   Outcome Floorbench(const std::string& args) const {
     const std::string out = P("stdout.txt"), err = P("stderr.txt");
@@ -76,8 +67,6 @@ class CliTest : public ::testing::Test {
     EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
     EXPECT_FALSE(fs::exists(P("labels.png")));
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CliTest, SegmentWritesLabelsOverlayAndJson) {
