@@ -33,6 +33,9 @@ find_package(Ceres REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(TBB REQUIRED)
 
 include(cmake/FloorbenchHelpers.cmake)
 
@@ -46,6 +49,7 @@ endif()
 
 # Dependencies point one way: tools -> (sim, hw) -> core.
 add_subdirectory(core)
+add_subdirectory(sim)
 add_subdirectory(tools)
 if(FLOORBENCH_BUILD_TESTS)
   add_subdirectory(tests)

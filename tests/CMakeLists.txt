@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(sim)
 add_subdirectory(tools)
 if(FLOORBENCH_BUILD_BENCHMARKS)
   add_subdirectory(bench)

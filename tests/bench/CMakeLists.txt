@@ -1,1 +1,2 @@
 floorbench_add_benchmark(depth_detectors SOURCES bench_depth_detectors.cc DEPS floorbench_core)
+floorbench_add_benchmark(raycaster SOURCES bench_raycaster.cc DEPS floorbench_sim)

@@ -1,0 +1,243 @@
+#include "sim/raycaster.h"
+
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+#include <xmmintrin.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace floorbench::sim {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// Packet types and calls of one width, so the tile loop is written once.
+template <int N>
+struct Packet;
+template <>
+struct Packet<16> {
+  using RayHit = RTCRayHit16;
+  using Ray = RTCRay16;
+  static constexpr int kWidth = 4, kHeight = 4;
+  static void Intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect16(valid, s, c, r);
+  }
+  static void Occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Ray* r) {
+    rtcOccluded16(valid, s, c, r);
+  }
+};
+template <>
+struct Packet<8> {
+  using RayHit = RTCRayHit8;
+  using Ray = RTCRay8;
+  static constexpr int kWidth = 4, kHeight = 2;
+  static void Intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect8(valid, s, c, r);
+  }
+  static void Occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Ray* r) {
+    rtcOccluded8(valid, s, c, r);
+  }
+};
+template <>
+struct Packet<4> {
+  using RayHit = RTCRayHit4;
+  using Ray = RTCRay4;
+  static constexpr int kWidth = 2, kHeight = 2;
+  static void Intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* r) {
+    rtcIntersect4(valid, s, c, r);
+  }
+  static void Occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Ray* r) {
+    rtcOccluded4(valid, s, c, r);
+  }
+};
+
+void OnEmbreeError(void* message, RTCError code, const char* text) {
+  if (code != RTC_ERROR_NONE && message != nullptr) {
+    *static_cast<std::string*>(message) = text != nullptr ? text : "unknown Embree error";
+  }
+}
+
+}  // namespace
+
+struct RayCaster::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<int> mesh_of_geometry;  // Embree geometry ID -> Scene::meshes index
+  std::string error;
+  ~Impl() {
+    if (scene != nullptr) rtcReleaseScene(scene);
+    if (device != nullptr) rtcReleaseDevice(device);
+  }
+};
+
+void CastOptions::Check() const {
+  if (!(min_range_m >= 0) || !(max_range_m > min_range_m) || !std::isfinite(projector_offset_m)) {
+    throw std::invalid_argument("CastOptions: need 0 <= min_range < max_range, finite offset");
+  }
+}
+
+RayCaster::RayCaster(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice(nullptr);
+  if (impl_->device == nullptr) throw std::runtime_error("Embree: cannot create a device");
+  rtcSetDeviceErrorFunction(impl_->device, OnEmbreeError, &impl_->error);
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    if (mesh.triangles.empty()) continue;
+    RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                3 * sizeof(float), mesh.vertices.size()));
+    auto* indices = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(unsigned), mesh.triangles.size()));
+    if (vertices == nullptr || indices == nullptr) {
+      rtcReleaseGeometry(geometry);
+      throw std::runtime_error("Embree: cannot allocate geometry: " + impl_->error);
+    }
+    for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+      for (int a = 0; a < 3; ++a) vertices[3 * i + a] = mesh.vertices[i][a];
+    }
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      for (int a = 0; a < 3; ++a) indices[3 * i + a] = static_cast<unsigned>(mesh.triangles[i][a]);
+    }
+    rtcCommitGeometry(geometry);
+    const unsigned id = rtcAttachGeometry(impl_->scene, geometry);
+    rtcReleaseGeometry(geometry);
+    if (impl_->mesh_of_geometry.size() <= id) impl_->mesh_of_geometry.resize(id + 1, -1);
+    impl_->mesh_of_geometry[id] = static_cast<int>(m);
+  }
+  rtcCommitScene(impl_->scene);
+  if (!impl_->error.empty()) throw std::runtime_error("Embree: " + impl_->error);
+  // The widest packet this CPU runs natively (16 needs AVX-512).
+  if (rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED)) {
+    packet_width_ = 16;
+  } else if (rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED)) {
+    packet_width_ = 8;
+  }
+}
+
+RayCaster::~RayCaster() = default;
+
+template <int N>
+void RayCaster::CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
+                         const CastOptions& options, int x0, int y0, int x1, int y1,
+                         CastResult* out) const {
+  using P = Packet<N>;
+  // Embree's advice: denormals slow traversal and never matter for rendering.
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  const Eigen::Matrix3d rotation = world_from_camera.linear();
+  const Eigen::Vector3d origin = world_from_camera.translation();
+  const Eigen::Vector3d projector = origin + options.projector_offset_m * rotation.col(0);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) int valid[N];
+  alignas(64) typename P::RayHit rh;
+  alignas(64) typename P::Ray shadow;
+  for (int by = y0; by < y1; by += P::kHeight) {
+    for (int bx = x0; bx < x1; bx += P::kWidth) {
+      for (int i = 0; i < N; ++i) {
+        const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
+        valid[i] = (u < x1 && v < y1) ? -1 : 0;
+        // A camera ray with z = 1 makes the hit distance the z-depth.
+        const Eigen::Vector3d d = rotation * k.Ray(u, v);
+        rh.ray.org_x[i] = static_cast<float>(origin.x());
+        rh.ray.org_y[i] = static_cast<float>(origin.y());
+        rh.ray.org_z[i] = static_cast<float>(origin.z());
+        rh.ray.dir_x[i] = static_cast<float>(d.x());
+        rh.ray.dir_y[i] = static_cast<float>(d.y());
+        rh.ray.dir_z[i] = static_cast<float>(d.z());
+        rh.ray.tnear[i] = 0.f;
+        rh.ray.tfar[i] = kInf;
+        rh.ray.time[i] = 0.f;
+        rh.ray.mask[i] = 0xFFFFFFFFu;
+        rh.ray.id[i] = i;
+        rh.ray.flags[i] = 0;
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      }
+      P::Intersect(valid, impl_->scene, &context, &rh);
+      int shadow_valid[N];
+      for (int i = 0; i < N; ++i) {
+        shadow_valid[i] = 0;
+        if (valid[i] == 0 || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+        const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
+        const int mesh_index = impl_->mesh_of_geometry[rh.hit.geomID[i]];
+        const Mesh& mesh = scene_.meshes[mesh_index];
+        const float t = rh.ray.tfar[i];
+        out->labels(v, u) = ToByte(mesh.labels[rh.hit.primID[i]]);
+        const Eigen::Vector3f n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+        const Eigen::Vector3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+        const float nn = n.norm() * d.norm();
+        out->cos_incidence(v, u) = nn > 0 ? std::abs(n.dot(d)) / nn : 0.f;
+        const bool no_return = mesh.material >= 0 && scene_.materials[mesh.material].no_return;
+        if (no_return) out->no_return(v, u) = 255;
+        if (!no_return && t >= options.min_range_m && t <= options.max_range_m) {
+          out->depth(v, u) = t;
+        }
+        if (options.projector_offset_m != 0 && out->depth(v, u) > 0) {
+          // From the projector towards the hit point, stopping just short of it.
+          const Eigen::Vector3d hit = origin + static_cast<double>(t) * d.cast<double>();
+          const Eigen::Vector3d to = hit - projector;
+          shadow_valid[i] = -1;
+          shadow.org_x[i] = static_cast<float>(projector.x());
+          shadow.org_y[i] = static_cast<float>(projector.y());
+          shadow.org_z[i] = static_cast<float>(projector.z());
+          shadow.dir_x[i] = static_cast<float>(to.x());
+          shadow.dir_y[i] = static_cast<float>(to.y());
+          shadow.dir_z[i] = static_cast<float>(to.z());
+          shadow.tnear[i] = 1e-4f;
+          shadow.tfar[i] = 1.f - 1e-4f;
+          shadow.time[i] = 0.f;
+          shadow.mask[i] = 0xFFFFFFFFu;
+          shadow.id[i] = i;
+          shadow.flags[i] = 0;
+        }
+      }
+      if (options.projector_offset_m == 0) continue;
+      P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
+      for (int i = 0; i < N; ++i) {
+        // Embree marks an occluded ray by setting its tfar to -inf.
+        if (shadow_valid[i] == 0 || shadow.tfar[i] >= 0.f) continue;
+        const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
+        out->shadow(v, u) = 255;
+        out->depth(v, u) = 0.f;
+      }
+    }
+  }
+}
+
+CastResult RayCaster::Cast(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
+                           const CastOptions& options) const {
+  k.Check();
+  options.Check();
+  CastResult out;
+  out.depth = DepthImage(k.height, k.width, 0.f);
+  out.labels = LabelImage(k.height, k.width, ToByte(Label::kInvalid));
+  out.cos_incidence = cv::Mat1f(k.height, k.width, 0.f);
+  out.shadow = cv::Mat1b(k.height, k.width, std::uint8_t{0});
+  out.no_return = cv::Mat1b(k.height, k.width, std::uint8_t{0});
+  constexpr int kTile = 16;
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, k.height, kTile, 0, k.width, kTile),
+                    [&](const tbb::blocked_range2d<int>& r) {
+                      const int x0 = r.cols().begin(), x1 = r.cols().end();
+                      const int y0 = r.rows().begin(), y1 = r.rows().end();
+                      if (packet_width_ == 16) {
+                        CastTile<16>(k, world_from_camera, options, x0, y0, x1, y1, &out);
+                      } else if (packet_width_ == 8) {
+                        CastTile<8>(k, world_from_camera, options, x0, y0, x1, y1, &out);
+                      } else {
+                        CastTile<4>(k, world_from_camera, options, x0, y0, x1, y1, &out);
+                      }
+                    });
+  return out;
+}
+
+}  // namespace floorbench::sim

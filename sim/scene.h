@@ -1,0 +1,60 @@
+// Scenes for the simulator: triangle meshes in the world frame (glTF's: y up, metres) with
+// per-triangle ground-truth labels and the material properties a depth sensor cares about.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace floorbench::sim {
+
+struct Material {
+  Eigen::Vector4f base_color = Eigen::Vector4f::Ones();  // linear RGBA factor
+  int texture = -1;                                      // index into Scene::textures, or -1
+  bool no_return = false;  // IR-absorbing or specular: the depth sensor sees nothing
+  std::string name;
+};
+
+struct Mesh {
+  std::string name;                        // of the glTF node it came from
+  std::vector<Eigen::Vector3f> vertices;   // world frame
+  std::vector<Eigen::Vector2f> uvs;        // empty, or one per vertex
+  std::vector<Eigen::Vector3i> triangles;  // indices into vertices
+  std::vector<Label> labels;               // one per triangle
+  int material = -1;                       // index into Scene::materials, or -1 (default)
+};
+
+struct Scene {
+  std::vector<Mesh> meshes;
+  std::vector<Material> materials;
+  std::vector<cv::Mat3b> textures;    // BGR, as OpenCV
+  double floor_y = 0.0;               // the floor plane's height in the world
+  bool labelled = false;              // some node carried extras.label
+  std::vector<std::string> warnings;  // e.g. textures that did not decode
+  std::size_t TriangleCount() const;
+};
+
+struct SceneLoadOptions {
+  // Bounds on untrusted input.
+  std::size_t max_file_bytes = std::size_t{512} << 20;
+  std::size_t max_triangles = 20'000'000;
+  int max_node_depth = 64;
+  // Geometric labelling where the scene has no extras.label: a triangle whose normal is within
+  // this angle of up and lies within floor_tolerance_m of the floor is ground; one below the floor
+  // by more than that is a drop-off; anything else is an obstacle.
+  double ground_normal_tolerance_deg = 10.0;
+  double floor_tolerance_m = 0.01;
+  void Check() const;
+};
+
+// Loads a glTF 2.0 file (.gltf with its .bin and images, or .glb). External URIs resolve only
+// inside the file's folder; sizes, counts and every index and accessor are validated before use.
+// Throws InputError naming the file and the problem.
+Scene LoadGltfScene(const std::string& path, const SceneLoadOptions& options = {});
+
+}  // namespace floorbench::sim

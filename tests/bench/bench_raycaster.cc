@@ -1,0 +1,82 @@
+// Depth + labels + projector shadows at 640x480 on a ~100k-triangle room, all cores (TBB).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+#include "core/analytic_scene.h"
+#include "sim/raycaster.h"
+
+namespace floorbench::sim {
+namespace {
+
+// A 12 x 12 m room: a floor of 200 x 200 quads, walls, and 1500 boxes: about 100k triangles.
+Scene Room() {
+  Scene scene;
+  Mesh floor;
+  constexpr int kCells = 200;
+  constexpr float kHalf = 6.f;
+  for (int i = 0; i <= kCells; ++i) {
+    for (int j = 0; j <= kCells; ++j) {
+      floor.vertices.emplace_back(-kHalf + 2 * kHalf * j / kCells, 0.f,
+                                  -kHalf + 2 * kHalf * i / kCells);
+    }
+  }
+  for (int i = 0; i < kCells; ++i) {
+    for (int j = 0; j < kCells; ++j) {
+      const int a = i * (kCells + 1) + j, b = a + 1, c = a + kCells + 1, d = c + 1;
+      floor.triangles.emplace_back(a, c, b);
+      floor.triangles.emplace_back(b, c, d);
+    }
+  }
+  floor.labels.assign(floor.triangles.size(), Label::kGround);
+  scene.meshes.push_back(floor);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> pos(-5.5f, 5.5f), size(0.05f, 0.4f);
+  Mesh boxes;
+  for (int n = 0; n < 1500; ++n) {
+    const Eigen::Vector3f lo(pos(rng), 0.f, pos(rng));
+    const Eigen::Vector3f hi = lo + Eigen::Vector3f(size(rng), 2 * size(rng), size(rng));
+    const int base = static_cast<int>(boxes.vertices.size());
+    for (int i = 0; i < 8; ++i) {
+      boxes.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
+                                  i & 4 ? hi.z() : lo.z());
+    }
+    const int faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
+                             {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+    for (const auto& f : faces) {
+      boxes.triangles.emplace_back(base + f[0], base + f[1], base + f[2]);
+      boxes.triangles.emplace_back(base + f[0], base + f[2], base + f[3]);
+    }
+  }
+  boxes.labels.assign(boxes.triangles.size(), Label::kObstacle);
+  scene.meshes.push_back(boxes);
+  return scene;
+}
+
+void BM_CastDepthLabelsShadows(benchmark::State& state) {
+  const Scene scene = Room();
+  const RayCaster caster(scene);
+  CameraPose pose;
+  pose.height_m = 0.6;
+  pose.pitch_deg = 20;
+  pose.z_m = -5.0;
+  CastOptions options;
+  options.max_range_m = 6.0;
+  options.projector_offset_m = 0.075;
+  const CameraIntrinsics k = KinectV1DepthIntrinsics();
+  for (auto _ : state) benchmark::DoNotOptimize(caster.Cast(k, pose.WorldFromCamera(), options));
+  state.counters["triangles"] = static_cast<double>(scene.TriangleCount());
+  state.counters["packet"] = caster.PacketWidth();
+  state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+  // Camera rays plus one shadow ray per hit: counted as two rays a pixel.
+  state.counters["rays/s"] =
+      benchmark::Counter(2.0 * k.width * k.height, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_CastDepthLabelsShadows)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace floorbench::sim
+
+BENCHMARK_MAIN();

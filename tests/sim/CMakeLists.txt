@@ -1,0 +1,3 @@
+foreach(name raycaster scene sensor_model)
+  floorbench_add_test(sim ${name} SOURCES ${name}_test.cc DEPS floorbench_sim)
+endforeach()
