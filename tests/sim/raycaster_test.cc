@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 
 #include "core/analytic_scene.h"
 #include "core/plane_detector.h"
+#include "tests/testing/temp_dir_test.h"
 
 namespace floorbench::sim {
 namespace {
@@ -203,6 +206,46 @@ TEST(RayCaster, AgreesWithTheAnalyticRenderer) {
   }
   // Only silhouette pixels, where the two intersect a pixel centre ray on either side of an edge.
   EXPECT_LT(differ, 50);
+}
+
+class GltfFloor : public test::TempDirTest {};
+
+TEST_F(GltfFloor, LoadedSceneRendersTheClosedFormFloor) {
+  // A 100 m floor quad in a .gltf + .bin, placed 0.2 m up by its node; the scene's floor_y says so.
+  const float half = 50.f;
+  const float positions[] = {-half, 0, -half, half, 0, -half, half, 0, half, -half, 0, half};
+  const std::uint16_t indices[] = {0, 2, 1, 0, 3, 2};
+  {
+    std::ofstream bin(Path("floor.bin"), std::ios::binary);
+    bin.write(reinterpret_cast<const char*>(positions), sizeof positions);
+    bin.write(reinterpret_cast<const char*>(indices), sizeof indices);
+  }
+  WriteText("floor.gltf", R"({
+    "asset": {"version": "2.0"}, "scene": 0,
+    "scenes": [{"nodes": [0], "extras": {"floor_y": 0.2}}],
+    "nodes": [{"mesh": 0, "translation": [0, 0.2, 0]}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+    "buffers": [{"uri": "floor.bin", "byteLength": 60}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                    {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "type": "VEC3", "count": 4,
+                   "min": [-50, 0, -50], "max": [50, 0, 50]},
+                  {"bufferView": 1, "componentType": 5123, "type": "SCALAR", "count": 6}]
+  })");
+  const Scene scene = LoadGltfScene(Path("floor.gltf"));
+  ASSERT_EQ(scene.TriangleCount(), 2u);
+  const RayCaster caster(scene);
+  CameraPose pose = Pose(0.8, 30);  // 0.8 m above y = 0, so 0.6 m above this floor
+  const CastResult r = caster.Cast(kK, pose.WorldFromCamera());
+  const double h = 0.6, phi = 30 * M_PI / 180;
+  for (int v = 0; v < kK.height; v += 4) {
+    const double z = h * kK.fy / ((v - kK.cy) * std::cos(phi) + kK.fy * std::sin(phi));
+    if (z <= 0 || z > 40) continue;
+    for (int u = 0; u < kK.width; u += 4) {
+      ASSERT_NEAR(r.depth(v, u), z, 1e-4) << u << "," << v;
+      ASSERT_EQ(r.labels(v, u), ToByte(Label::kGround));
+    }
+  }
 }
 
 }  // namespace
