@@ -1,3 +1,3 @@
-foreach(name raycaster scene sensor_model)
+foreach(name raycaster scene sensor_model trajectory)
   floorbench_add_test(sim ${name} SOURCES ${name}_test.cc DEPS floorbench_sim)
 endforeach()

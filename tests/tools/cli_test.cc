@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -225,6 +227,78 @@ TEST_F(CliTest, CalibrateAndReferenceValuesAreChecked) {
   ExpectBadInput(Floorbench("segment --method a1 --reference " + P("huge.json") + " --depth " +
                             ground + " --labels " + P("labels.png")),
                  "huge.json", "height");
+}
+
+// A floor quad as a .gltf with its .bin.
+class RenderTest : public CliTest {
+ protected:
+  std::string Room() const {
+    const float f = 10.f;
+    const float positions[] = {-f, 0, -f, f, 0, -f, f, 0, f, -f, 0, f};
+    const std::uint16_t indices[] = {0, 2, 1, 0, 3, 2};
+    {
+      std::ofstream bin(P("room.bin"), std::ios::binary);
+      bin.write(reinterpret_cast<const char*>(positions), sizeof positions);
+      bin.write(reinterpret_cast<const char*>(indices), sizeof indices);
+    }
+    WriteText("room.gltf", R"({
+      "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+      "nodes": [{"name": "floor", "mesh": 0}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+      "buffers": [{"uri": "room.bin", "byteLength": 60}],
+      "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                      {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "type": "VEC3", "count": 4},
+                    {"bufferView": 1, "componentType": 5123, "type": "SCALAR", "count": 6}]})");
+    return P("room.gltf");
+  }
+};
+
+TEST_F(RenderTest, RendersADatasetThatSegmentReads) {
+  const std::string scene = Room();
+  WriteText("traj.json", R"({"type": "static", "poses": [{"x": 0, "z": 0, "yaw": 0},
+                                                         {"x": 1, "z": 2, "yaw": 90}]})");
+  Outcome run = Floorbench("render --scene " + scene + " --height 0.7 --pitch 30 --trajectory " +
+                           P("traj.json") + " --sensor none --out " + P("ds"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json sequence = nlohmann::json::parse(Slurp(P("ds/sequence.json")));
+  ASSERT_EQ(sequence["frames"].size(), 2u);
+  EXPECT_DOUBLE_EQ(sequence["frames"][1]["robot"]["yaw_deg"].get<double>(), 90.0);
+  EXPECT_NEAR(sequence["frames"][1]["world_from_camera"][3].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(sequence["frames"][0]["ground_plane_in_camera"]["height_m"].get<double>(), 0.7,
+              1e-12);
+  // Exact depth at the bottom row is the closed-form floor depth.
+  const cv::Mat gt = cv::imread(P("ds/depth_gt/000000.exr"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(gt.type(), CV_32FC1);
+  const double phi = 30 * M_PI / 180;
+  EXPECT_NEAR(gt.at<float>(479, 320),
+              0.7 * 580 / ((479 - 239.5) * std::cos(phi) + 580 * std::sin(phi)), 1e-4);
+  const cv::Mat labels = cv::imread(P("ds/labels/000001.png"), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::countNonZero(labels == 1), cv::countNonZero(gt > 0));
+  run = Floorbench("segment --method plane --depth " + P("ds/depth") + " --labels " + P("seg"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json first = nlohmann::json::parse(run.out.substr(0, run.out.find('\n')));
+  EXPECT_NEAR(first["model"]["height_m"].get<double>(), 0.7, 0.002);  // mm PNG rounding
+  EXPECT_NEAR(first["model"]["pitch_deg"].get<double>(), 30, 0.05);
+}
+
+TEST_F(RenderTest, SameSeedSameBytesAndBadInputs) {
+  const std::string scene = Room();
+  const std::string common = "render --scene " + scene + " --height 0.6 --pitch 20 --frames 2 ";
+  ASSERT_EQ(Floorbench(common + "--seed 5 --out " + P("a")).code, 0);
+  ASSERT_EQ(Floorbench(common + "--seed 5 --out " + P("b")).code, 0);
+  ASSERT_EQ(Floorbench(common + "--seed 6 --out " + P("c")).code, 0);
+  EXPECT_EQ(Slurp(P("a/depth/000001.png")), Slurp(P("b/depth/000001.png")));
+  EXPECT_NE(Slurp(P("a/depth/000001.png")), Slurp(P("c/depth/000001.png")));
+  ExpectBadInput(Floorbench(common + "--out " + P("a")), "a", "not empty");
+  WriteText("broken.gltf",
+            "{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"uri\": "
+            "\"../outside.bin\", \"byteLength\": 4}]}");
+  ExpectBadInput(Floorbench("render --scene " + P("broken.gltf") + " --out " + P("d")),
+                 "broken.gltf", "");
+  EXPECT_FALSE(fs::exists(P("d")));
+  ExpectBadInput(Floorbench(common + "--sensor " + P("nosuch.json") + " --out " + P("e")),
+                 "nosuch.json", "no such sensor model");
 }
 
 TEST_F(CliTest, DemoPrintsTableAndWritesPictures) {

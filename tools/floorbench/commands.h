@@ -20,6 +20,14 @@ struct CalibrateArgs {
 };
 int RunCalibrate(const CalibrateArgs& args);
 
+struct RenderArgs {
+  std::string scene, rig, trajectory, sensor = "kinect", out, intrinsics;
+  std::optional<double> height, pitch, roll;
+  int frames = 0;
+  unsigned seed = 1;
+};
+int RunRender(const RenderArgs& args);
+
 struct DemoArgs {
   std::string out = "demo_out";
   int repeats = 20;

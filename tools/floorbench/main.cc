@@ -38,6 +38,23 @@ int main(int argc, char** argv) {
                    "Cauchy loss scale in metres; 0 = plain least squares")
       ->capture_default_str();
 
+  RenderArgs render;
+  CLI::App* render_cmd = app.add_subcommand(
+      "render", "Render Kinect-like depth and exact ground truth from a glTF scene");
+  render_cmd->add_option("--scene", render.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
+  render_cmd->add_option("--rig", render.rig, "Rig JSON: height_m, pitch_deg, roll_deg, ...");
+  render_cmd->add_option("--height", render.height, "Camera height above the floor (m)");
+  render_cmd->add_option("--pitch", render.pitch, "Camera pitch, down positive (deg)");
+  render_cmd->add_option("--roll", render.roll, "Camera roll, right side down positive (deg)");
+  render_cmd->add_option("--trajectory", render.trajectory, "Trajectory JSON (docs/formats.md)");
+  render_cmd->add_option("--frames", render.frames, "Frames to render (0 = the trajectory's)")
+      ->capture_default_str();
+  render_cmd->add_option("--sensor", render.sensor, "kinect | kinect_near | none | FILE.json")
+      ->capture_default_str();
+  render_cmd->add_option("--intrinsics", render.intrinsics, "Depth camera intrinsics file");
+  render_cmd->add_option("--seed", render.seed, "Noise seed")->capture_default_str();
+  render_cmd->add_option("--out", render.out, "New dataset folder")->required();
+
   SegmentArgs segment;
   CLI::App* segment_cmd = app.add_subcommand("segment",
                                              "Label a depth frame (or a folder of them) as ground, "
@@ -77,6 +94,7 @@ int main(int argc, char** argv) {
   try {
     if (*demo_cmd) return RunDemo(demo);
     if (*calibrate_cmd) return RunCalibrate(calibrate);
+    if (*render_cmd) return RunRender(render);
     if (*segment_cmd) return RunSegment(segment);
   } catch (const floorbench::InputError& e) {
     std::fprintf(stderr, "floorbench: error: %s\n", e.what());

@@ -30,6 +30,7 @@ class StagedFolder {
   }
 
   std::string Path(const std::string& name) const { return (staging_ / name).string(); }
+  std::string Dir() const { return staging_.string(); }
 
   void Commit() {
     std::error_code ec;

@@ -1,0 +1,54 @@
+// floorbench render: a glTF scene, a rig and a trajectory into a dataset folder.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "core/types.h"
+#include "sim/dataset.h"
+#include "tools/floorbench/commands.h"
+#include "tools/floorbench/progress.h"
+#include "tools/floorbench/staged_folder.h"
+
+namespace floorbench::cli {
+
+int RunRender(const RenderArgs& args) {
+  namespace fs = std::filesystem;
+  if (fs::exists(args.out) && !fs::is_empty(args.out)) {
+    throw InputError(args.out + ": exists and is not empty (choose a new folder)");
+  }
+  sim::RenderJob job;
+  job.scene_path = args.scene;
+  job.depth_intrinsics =
+      args.intrinsics.empty() ? KinectV1DepthIntrinsics() : ReadIntrinsics(args.intrinsics);
+  if (job.depth_intrinsics.width == 0) {
+    throw InputError(args.intrinsics + ": rendering needs width and height");
+  }
+  if (!args.rig.empty()) job.rig = sim::ReadRig(args.rig);
+  if (args.height) job.rig.height_m = *args.height;
+  if (args.pitch) job.rig.pitch_deg = *args.pitch;
+  if (args.roll) job.rig.roll_deg = *args.roll;
+  job.rig.Check(args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
+  if (!args.trajectory.empty()) job.trajectory = sim::ReadTrajectory(args.trajectory);
+  if (args.frames < 0) throw InputError("--frames must be >= 0");
+  job.frames = args.frames;
+  job.sensor = sim::ReadSensorModel(args.sensor);
+  job.seed = args.seed;
+  const sim::Scene scene = sim::LoadGltfScene(args.scene);
+  for (const std::string& warning : scene.warnings) {
+    std::fprintf(stderr, "floorbench: warning: %s: %s\n", args.scene.c_str(), warning.c_str());
+  }
+  StagedFolder out(args.out);
+  std::optional<ProgressBar> bar;
+  const int frames = sim::RenderSequence(scene, job, out.Dir(), [&](int done, int total) {
+    if (!bar) bar.emplace("render", total);
+    bar->Update(done);
+  });
+  if (bar) bar->Finish();
+  out.Commit();
+  std::printf("rendered %d frames of %s (%zu triangles) into %s\n", frames, args.scene.c_str(),
+              scene.TriangleCount(), fs::absolute(args.out).string().c_str());
+  return 0;
+}
+
+}  // namespace floorbench::cli
