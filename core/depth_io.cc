@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 namespace floorbench {
 namespace fs = std::filesystem;
@@ -163,8 +164,45 @@ void WriteTextAtomic(const std::string& text, const std::string& path) {
   }
 }
 
+bool IsTumFolder(const std::string& folder) {
+  return fs::is_regular_file(fs::path(folder) / "depth.txt");
+}
+
+namespace {
+
+// TUM RGB-D's depth.txt: "timestamp filename" lines, '#' comments, names relative to the folder.
+std::vector<std::string> ReadTumList(const std::string& folder) {
+  const fs::path list = fs::path(folder) / "depth.txt";
+  std::ifstream in(list);
+  const fs::path root = fs::weakly_canonical(folder);
+  std::vector<std::string> frames;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string stamp, name;
+    if (!(fields >> stamp >> name)) {
+      throw InputError(list.string() + ": line " + std::to_string(number) +
+                       " is not 'timestamp filename'");
+    }
+    const fs::path file = fs::weakly_canonical(root / name);
+    const auto [end, unused] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
+    if (end != root.end() || fs::path(name).is_absolute()) {
+      throw InputError(list.string() + ": line " + std::to_string(number) + " names '" + name +
+                       "' outside the folder");
+    }
+    frames.push_back(file.string());
+  }
+  return frames;
+}
+
+}  // namespace
+
 std::vector<std::string> ListDepthFrames(const std::string& folder) {
   if (!fs::is_directory(folder)) throw InputError(folder + ": not a folder");
+  if (IsTumFolder(folder)) return ReadTumList(folder);
   std::vector<std::string> frames;
   for (const auto& entry : fs::directory_iterator(folder)) {
     const std::string ext = Lower(entry.path().extension().string());

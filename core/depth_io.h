@@ -42,7 +42,11 @@ void WriteTextAtomic(const std::string& text, const std::string& path);
 // A hidden temporary name beside `path` with its extension (writers pick formats by it).
 std::string TemporaryPathFor(const std::string& path);
 
-// Depth frames in a folder (.png, .exr), sorted by name. Throws InputError if it is not a folder.
+// Depth frames in a folder: those its TUM RGB-D `depth.txt` lists, in its order, when it has one
+// (names must stay inside the folder); else its .png and .exr files sorted by name, hidden files
+// skipped. Throws InputError if it is not a folder or depth.txt is malformed.
 std::vector<std::string> ListDepthFrames(const std::string& folder);
+// A TUM RGB-D style folder: it has a depth.txt (its PNGs then count 5000 per metre).
+bool IsTumFolder(const std::string& folder);
 
 }  // namespace floorbench

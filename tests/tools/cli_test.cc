@@ -301,6 +301,29 @@ TEST_F(RenderTest, SameSeedSameBytesAndBadInputs) {
                  "nosuch.json", "no such sensor model");
 }
 
+TEST_F(CliTest, TumFoldersAreReadInListOrderAtFiveThousandPerMetre) {
+  CameraPose pose;
+  pose.height_m = 0.6;
+  pose.pitch_deg = 25;
+  fs::create_directories(P("tum/depth"));
+  const AnalyticFrame frame = RenderAnalytic(DemoScene(), pose, KinectV1DepthIntrinsics());
+  for (const char* name : {"2.5.png", "1.5.png"}) {
+    WriteDepthPng(frame.depth, P(std::string("tum/depth/") + name), 5000.0);
+  }
+  WriteText("tum/depth.txt",
+            "# depth maps\n# timestamp filename\n2.5 depth/2.5.png\n"
+            "1.5 depth/1.5.png\n");
+  const Outcome run =
+      Floorbench("segment --method plane --depth " + P("tum") + " --labels " + P("out"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json first = nlohmann::json::parse(run.out.substr(0, run.out.find('\n')));
+  EXPECT_NE(first["file"].get<std::string>().find("2.5.png"), std::string::npos);  // list order
+  EXPECT_NEAR(first["model"]["height_m"].get<double>(), 0.6, 0.01);
+  WriteText("tum/depth.txt", "1 ../escape.png\n");
+  ExpectBadInput(Floorbench("segment --method a2 --depth " + P("tum") + " --labels " + P("o2")),
+                 "depth.txt", "outside the folder");
+}
+
 TEST_F(CliTest, DemoPrintsTableAndWritesPictures) {
   const Outcome run = Floorbench("demo --repeats 1 --out " + P("demo"));
   ASSERT_EQ(run.code, 0) << run.err;

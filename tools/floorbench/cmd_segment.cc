@@ -72,7 +72,8 @@ void CheckDistinctPaths(const SegmentArgs& args) {
 }
 
 int SegmentFile(const SegmentArgs& args, CameraIntrinsics k) {
-  const DepthImage depth = LoadFrame(args.depth, &k, args.depth_scale, !args.intrinsics.empty());
+  const DepthImage depth =
+      LoadFrame(args.depth, &k, args.depth_scale.value_or(1000.0), !args.intrinsics.empty());
   const MethodRun run = RunMethod(ParseMethod(args.method), depth, k, Parameters(args, &depth));
   std::vector<std::pair<cv::Mat, std::string>> outputs = {{run.result.labels, args.labels}};
   if (!args.overlay.empty()) {
@@ -87,6 +88,8 @@ int SegmentFile(const SegmentArgs& args, CameraIntrinsics k) {
 
 int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   const std::vector<std::string> frames = ListDepthFrames(args.depth);
+  // TUM RGB-D folders store 5000 counts per metre unless the user says otherwise.
+  const double scale = args.depth_scale.value_or(IsTumFolder(args.depth) ? 5000.0 : 1000.0);
   if (frames.empty())
     throw InputError(args.depth + ": no .png or .exr depth frames in this folder");
   StagedFolder labels(args.labels);
@@ -98,7 +101,7 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   std::vector<std::string> lines;
   int failed = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
-    const DepthImage depth = LoadFrame(frames[i], &k, args.depth_scale, !args.intrinsics.empty());
+    const DepthImage depth = LoadFrame(frames[i], &k, scale, !args.intrinsics.empty());
     if (!parameters) parameters = Parameters(args, &depth);
     const MethodRun run = RunMethod(method, depth, k, *parameters);
     const std::string name = std::filesystem::path(frames[i]).stem().string() + ".png";
@@ -127,7 +130,7 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
 
 int RunSegment(const SegmentArgs& args) {
   const CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
-  DepthReadOptions{args.depth_scale}.Check();
+  DepthReadOptions{args.depth_scale.value_or(1000.0)}.Check();
   CheckDistinctPaths(args);
   if (std::filesystem::is_directory(args.depth)) return SegmentFolder(args, k);
   return SegmentFile(args, k);

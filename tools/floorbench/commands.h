@@ -9,7 +9,7 @@ namespace floorbench::cli {
 struct SegmentArgs {
   std::string method, depth, labels, overlay, intrinsics, reference, threshold_mode;
   std::optional<double> threshold;
-  double depth_scale = 1000.0;
+  std::optional<double> depth_scale;  // default 1000 (mm), 5000 for TUM folders
 };
 int RunSegment(const SegmentArgs& args);
 

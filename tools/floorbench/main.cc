@@ -80,10 +80,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"constant", "sensor"}));
   segment_cmd->add_option("--intrinsics", segment.intrinsics,
                           "Camera intrinsics (OpenCV YAML/JSON); default Kinect v1");
-  segment_cmd
-      ->add_option("--depth-scale", segment.depth_scale,
-                   "PNG counts per metre (1000 = mm, 5000 = TUM)")
-      ->capture_default_str();
+  segment_cmd->add_option(
+      "--depth-scale", segment.depth_scale,
+      "PNG counts per metre (default 1000 = mm; 5000 for a TUM folder with depth.txt)");
 
   try {
     app.parse(argc, argv);
