@@ -324,6 +324,24 @@ TEST_F(CliTest, TumFoldersAreReadInListOrderAtFiveThousandPerMetre) {
                  "depth.txt", "outside the folder");
 }
 
+TEST_F(CliTest, NoiseProfileFollowsNguyen) {
+  const Outcome run = Floorbench("noise-profile --out " + P("noise.csv"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  std::istringstream csv(Slurp(P("noise.csv")));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "z_m,sigma_sim_m,mean_sim_m,sigma_nguyen_m,step_m");
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    double z, sim, mean, nguyen, step;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &z, &sim, &mean, &nguyen, &step), 5);
+    if (z >= 1.5) EXPECT_NEAR(sim, nguyen, 0.1 * nguyen) << z;
+    EXPECT_NEAR(step, z * z / (8 * 580 * 0.075), 1e-9);
+    ++rows;
+  }
+  EXPECT_GE(rows, 15);
+}
+
 TEST_F(CliTest, DemoPrintsTableAndWritesPictures) {
   const Outcome run = Floorbench("demo --repeats 1 --out " + P("demo"));
   ASSERT_EQ(run.code, 0) << run.err;

@@ -28,6 +28,12 @@ struct RenderArgs {
 };
 int RunRender(const RenderArgs& args);
 
+struct NoiseArgs {
+  std::string sensor = "kinect", out;
+  unsigned seed = 1;
+};
+int RunNoiseProfile(const NoiseArgs& args);
+
 struct DemoArgs {
   std::string out = "demo_out";
   int repeats = 20;

@@ -55,6 +55,14 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--seed", render.seed, "Noise seed")->capture_default_str();
   render_cmd->add_option("--out", render.out, "New dataset folder")->required();
 
+  NoiseArgs noise;
+  CLI::App* noise_cmd = app.add_subcommand(
+      "noise-profile", "Simulated depth noise of a sensor model against Nguyen et al.'s model");
+  noise_cmd->add_option("--sensor", noise.sensor, "kinect | kinect_near | none | FILE.json")
+      ->capture_default_str();
+  noise_cmd->add_option("--out", noise.out, "CSV to write (z, simulated and Nguyen sigma)");
+  noise_cmd->add_option("--seed", noise.seed, "Noise seed")->capture_default_str();
+
   SegmentArgs segment;
   CLI::App* segment_cmd = app.add_subcommand("segment",
                                              "Label a depth frame (or a folder of them) as ground, "
@@ -94,6 +102,7 @@ int main(int argc, char** argv) {
     if (*demo_cmd) return RunDemo(demo);
     if (*calibrate_cmd) return RunCalibrate(calibrate);
     if (*render_cmd) return RunRender(render);
+    if (*noise_cmd) return RunNoiseProfile(noise);
     if (*segment_cmd) return RunSegment(segment);
   } catch (const floorbench::InputError& e) {
     std::fprintf(stderr, "floorbench: error: %s\n", e.what());
