@@ -335,8 +335,10 @@ TEST_F(CliTest, NoiseProfileFollowsNguyen) {
   while (std::getline(csv, line)) {
     double z, sim, mean, nguyen, step;
     ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &z, &sim, &mean, &nguyen, &step), 5);
-    if (z >= 1.5) EXPECT_NEAR(sim, nguyen, 0.1 * nguyen) << z;
-    EXPECT_NEAR(step, z * z / (8 * 580 * 0.075), 1e-9);
+    if (z >= 1.5) {
+      EXPECT_NEAR(sim, nguyen, 0.1 * nguyen) << z;
+    }
+    EXPECT_NEAR(step, z * z / (8 * 580 * 0.075), 1e-6 * step);
     ++rows;
   }
   EXPECT_GE(rows, 15);

@@ -13,6 +13,7 @@ int RunNoiseProfile(const NoiseArgs& args) {
   const sim::DepthSensorModel model = sim::ReadSensorModel(args.sensor);
   const CameraIntrinsics k = KinectV1DepthIntrinsics();
   std::ostringstream csv;
+  csv.precision(9);
   csv << "z_m,sigma_sim_m,mean_sim_m,sigma_nguyen_m,step_m\n";
   std::printf("%8s %14s %16s %12s\n", "z (m)", "sim sigma (mm)", "Nguyen sigma (mm)", "step (mm)");
   for (double z = 0.6; z <= 4.41; z += 0.2) {
