@@ -90,6 +90,18 @@ RayCaster::RayCaster(const Scene& scene) : scene_(scene), impl_(std::make_unique
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
     if (mesh.triangles.empty()) continue;
+    const bool bad_material =
+        mesh.material >= static_cast<int>(scene.materials.size()) || mesh.material < -1;
+    if (mesh.labels.size() != mesh.triangles.size() || bad_material) {
+      throw std::invalid_argument("RayCaster: mesh '" + mesh.name +
+                                  "' needs one label per triangle and a valid material");
+    }
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      if (t.minCoeff() < 0 || t.maxCoeff() >= static_cast<int>(mesh.vertices.size())) {
+        throw std::invalid_argument("RayCaster: mesh '" + mesh.name +
+                                    "' indexes past its vertices");
+      }
+    }
     RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vertices = static_cast<float*>(
         rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,

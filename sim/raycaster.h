@@ -32,7 +32,9 @@ struct CastResult {
 
 class RayCaster {
  public:
-  explicit RayCaster(const Scene& scene);  // builds the BVH; throws std::runtime_error on failure
+  // Builds the BVH. `scene` must outlive the caster. Throws std::invalid_argument for a mesh
+  // whose labels or indices do not match its triangles, std::runtime_error when Embree fails.
+  explicit RayCaster(const Scene& scene);
   ~RayCaster();
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;

@@ -208,6 +208,19 @@ TEST(RayCaster, AgreesWithTheAnalyticRenderer) {
   EXPECT_LT(differ, 50);
 }
 
+TEST(RayCaster, RejectsInconsistentMeshes) {
+  Scene scene;
+  scene.meshes = {Floor()};
+  scene.meshes[0].labels.pop_back();
+  EXPECT_THROW(RayCaster{scene}, std::invalid_argument);
+  scene.meshes = {Floor()};
+  scene.meshes[0].triangles[0] = {0, 1, 9};
+  EXPECT_THROW(RayCaster{scene}, std::invalid_argument);
+  scene.meshes = {Floor()};
+  scene.meshes[0].material = 3;
+  EXPECT_THROW(RayCaster{scene}, std::invalid_argument);
+}
+
 class GltfFloor : public test::TempDirTest {};
 
 TEST_F(GltfFloor, LoadedSceneRendersTheClosedFormFloor) {
