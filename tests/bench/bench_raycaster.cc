@@ -7,6 +7,7 @@
 
 #include "core/analytic_scene.h"
 #include "sim/raycaster.h"
+#include "tests/testing/meshes.h"
 
 namespace floorbench::sim {
 namespace {
@@ -38,19 +39,8 @@ Scene Room() {
   for (int n = 0; n < 1500; ++n) {
     const Eigen::Vector3f lo(pos(rng), 0.f, pos(rng));
     const Eigen::Vector3f hi = lo + Eigen::Vector3f(size(rng), 2 * size(rng), size(rng));
-    const int base = static_cast<int>(boxes.vertices.size());
-    for (int i = 0; i < 8; ++i) {
-      boxes.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
-                                  i & 4 ? hi.z() : lo.z());
-    }
-    const int faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
-                             {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
-    for (const auto& f : faces) {
-      boxes.triangles.emplace_back(base + f[0], base + f[1], base + f[2]);
-      boxes.triangles.emplace_back(base + f[0], base + f[2], base + f[3]);
-    }
+    test::AppendBox(lo, hi, Label::kObstacle, &boxes);
   }
-  boxes.labels.assign(boxes.triangles.size(), Label::kObstacle);
   scene.meshes.push_back(boxes);
   return scene;
 }

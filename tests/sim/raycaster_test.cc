@@ -9,6 +9,7 @@
 
 #include "core/analytic_scene.h"
 #include "core/plane_detector.h"
+#include "tests/testing/meshes.h"
 #include "tests/testing/temp_dir_test.h"
 
 namespace floorbench::sim {
@@ -16,31 +17,8 @@ namespace {
 
 const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 
-// An axis-aligned quad or box as a mesh with one label.
-Mesh Quad(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
-          const Eigen::Vector3f& d, Label label) {
-  Mesh mesh;
-  mesh.vertices = {a, b, c, d};
-  mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  mesh.labels = {label, label};
-  return mesh;
-}
-
-Mesh Box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, Label label) {
-  Mesh mesh;
-  for (int i = 0; i < 8; ++i) {
-    mesh.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
-                               i & 4 ? hi.z() : lo.z());
-  }
-  const int faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1},
-                           {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
-  for (const auto& f : faces) {
-    mesh.triangles.emplace_back(f[0], f[1], f[2]);
-    mesh.triangles.emplace_back(f[0], f[2], f[3]);
-  }
-  mesh.labels.assign(mesh.triangles.size(), label);
-  return mesh;
-}
+using test::Box;
+using test::Quad;
 
 Mesh Floor(float half = 60.f) {
   return Quad({-half, 0, -half}, {half, 0, -half}, {half, 0, half}, {-half, 0, half},
