@@ -66,6 +66,14 @@ Hit CastRay(const AnalyticScene& scene, const Eigen::Vector3d& o, const Eigen::V
 
 }  // namespace
 
+CameraPose CameraPose::FromRig(double height_m, double pitch_deg, double roll_deg) {
+  CameraPose pose;
+  pose.height_m = height_m;
+  pose.pitch_deg = pitch_deg;
+  pose.roll_deg = roll_deg;
+  return pose;
+}
+
 Eigen::Isometry3d CameraPose::WorldFromCamera() const {
   // Level camera: x right = -X (world left is +X when Y is up and Z forward), y down = -Y, z = +Z.
   const Eigen::Matrix3d level = Eigen::Vector3d(-1, -1, 1).asDiagonal();

@@ -6,10 +6,15 @@ Usage: python3 tools/plot_noise.py noise.csv out.png   (python3-matplotlib from 
 import csv
 import sys
 
-import matplotlib
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:
+    print("plot_noise.py: error: matplotlib is missing: install Debian's python3-matplotlib "
+          "(tools/install-deps.sh) and run with /usr/bin/python3", file=sys.stderr)
+    sys.exit(2)
 
 
 def main(argv):

@@ -15,14 +15,6 @@ const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 constexpr double kDeg = std::numbers::pi / 180.0;
 const double kFb = kK.fx * 0.075;  // Kinect v1 focal length times baseline
 
-CameraPose Pose(double height, double pitch_deg, double roll_deg = 0) {
-  CameraPose pose;
-  pose.height_m = height;
-  pose.pitch_deg = pitch_deg;
-  pose.roll_deg = roll_deg;
-  return pose;
-}
-
 AnalyticScene FarFloor() {
   AnalyticScene scene;
   scene.max_range_m = 100;
@@ -45,7 +37,7 @@ Eigen::Vector3d WorldRay(double u, double v, double pitch_deg) {
 
 TEST(CameraPose, WorldFromCameraIsARotationWithTheDocumentedAxes) {
   for (double pitch : {0.0, 5.0, 20.0, 45.0, -10.0}) {
-    const Eigen::Isometry3d t = Pose(0.7, pitch).WorldFromCamera();
+    const Eigen::Isometry3d t = CameraPose::FromRig(0.7, pitch).WorldFromCamera();
     const Eigen::Matrix3d r = t.linear();
     EXPECT_TRUE((r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-12));
     EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
@@ -59,27 +51,27 @@ TEST(CameraPose, WorldFromCameraIsARotationWithTheDocumentedAxes) {
 }
 
 TEST(CameraPose, PitchDownIsPositiveAndRollIsAboutTheOpticalAxis) {
-  EXPECT_LT(Pose(0.5, 30).WorldFromCamera().linear().col(2).y(), 0.0);  // looks down
+  EXPECT_LT(CameraPose::FromRig(0.5, 30).WorldFromCamera().linear().col(2).y(), 0.0);  // looks down
   for (double roll : {-30.0, 10.0, 25.0}) {
-    const Eigen::Matrix3d no_roll = Pose(0.5, 20).WorldFromCamera().linear();
-    const Eigen::Matrix3d rolled = Pose(0.5, 20, roll).WorldFromCamera().linear();
+    const Eigen::Matrix3d no_roll = CameraPose::FromRig(0.5, 20).WorldFromCamera().linear();
+    const Eigen::Matrix3d rolled = CameraPose::FromRig(0.5, 20, roll).WorldFromCamera().linear();
     const Eigen::Matrix3d expected =
         no_roll * Eigen::AngleAxisd(roll * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     EXPECT_TRUE(rolled.isApprox(expected, 1e-12)) << "roll " << roll;
     EXPECT_TRUE(rolled.col(2).isApprox(no_roll.col(2), 1e-12));  // the optical axis stays put
   }
   // Positive roll at pitch 0: the camera's right (x) points downward.
-  const Eigen::Matrix3d r = Pose(0.5, 0, 15).WorldFromCamera().linear();
+  const Eigen::Matrix3d r = CameraPose::FromRig(0.5, 0, 15).WorldFromCamera().linear();
   EXPECT_NEAR(r.col(0).y(), -std::sin(15 * kDeg), 1e-12);
   // Yaw turns about world up, after pitch; the position is taken as given.
-  CameraPose pose = Pose(0.5, 20);
+  CameraPose pose = CameraPose::FromRig(0.5, 20);
   pose.yaw_deg = 90;
   pose.x_m = 1.5;
   pose.z_m = -2;
   const Eigen::Isometry3d t = pose.WorldFromCamera();
   const Eigen::Matrix3d expected =
       Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-      Pose(0.5, 20).WorldFromCamera().linear();
+      CameraPose::FromRig(0.5, 20).WorldFromCamera().linear();
   EXPECT_TRUE(t.linear().isApprox(expected, 1e-12));
   EXPECT_TRUE(t.translation().isApprox(Eigen::Vector3d(1.5, 0.5, -2), 1e-12));
 }
@@ -90,7 +82,7 @@ struct FloorCounts {
 
 // Checks every pixel of a floor-only frame against FloorZ and the scene's range limits.
 FloorCounts CheckFloor(const AnalyticScene& scene, double h, double pitch) {
-  const AnalyticFrame frame = RenderAnalytic(scene, Pose(h, pitch), kK);
+  const AnalyticFrame frame = RenderAnalytic(scene, CameraPose::FromRig(h, pitch), kK);
   FloorCounts n;
   for (int v = 0; v < kK.height; ++v) {
     const double z = FloorZ(h, pitch, v);
@@ -137,7 +129,7 @@ TEST(RenderAnalytic, RangeLimitsDropDepthButKeepLabel) {
 TEST(RenderAnalytic, RolledFloorMatchesGroundPlaneInverseDepth) {
   for (double roll : {-20.0, 8.0, 30.0}) {
     const double h = 0.8, pitch = 25;
-    const AnalyticFrame frame = RenderAnalytic(FarFloor(), Pose(h, pitch, roll), kK);
+    const AnalyticFrame frame = RenderAnalytic(FarFloor(), CameraPose::FromRig(h, pitch, roll), kK);
     const GroundPlane plane = GroundPlane::FromPose(h, pitch, roll, kK);
     int checked = 0;
     for (int v = 0; v < kK.height; ++v) {
@@ -158,7 +150,7 @@ TEST(RenderAnalytic, BoxFrontFaceHasExactDepthAndObstacleLabel) {
   const double h = 0.6, kZ = 2.0;
   AnalyticScene scene;
   scene.boxes = {{{-0.5, 0.0, kZ}, {0.5, 1.0, kZ + 0.4}}};
-  const AnalyticFrame frame = RenderAnalytic(scene, Pose(h, 0), kK);
+  const AnalyticFrame frame = RenderAnalytic(scene, CameraPose::FromRig(h, 0), kK);
   int on_face = 0;
   for (int v = 0; v < kK.height; ++v) {
     for (int u = 0; u < kK.width; ++u) {
@@ -180,7 +172,7 @@ TEST(RenderAnalytic, PitIsDropOffWithItsBottomDepth) {
   const double h = 0.6, pitch = 20, kDepth = 0.3;
   AnalyticScene scene;
   scene.pits = {{-0.5, 0.5, 1.5, 2.5, kDepth}};
-  const AnalyticFrame frame = RenderAnalytic(scene, Pose(h, pitch), kK);
+  const AnalyticFrame frame = RenderAnalytic(scene, CameraPose::FromRig(h, pitch), kK);
   int on_bottom = 0, in_pit = 0;
   for (int v = 0; v < kK.height; ++v) {
     for (int u = 0; u < kK.width; ++u) {
@@ -212,11 +204,11 @@ TEST(RenderAnalytic, PitIsDropOffWithItsBottomDepth) {
 
 TEST(RenderAnalytic, InvalidPatchesZeroDepthOnly) {
   AnalyticScene scene;
-  const AnalyticFrame clean = RenderAnalytic(scene, Pose(0.6, 30), kK);
+  const AnalyticFrame clean = RenderAnalytic(scene, CameraPose::FromRig(0.6, 30), kK);
   const cv::Rect patch(100, 300, 50, 40), edge(620, 460, 100, 100);
   // Patches past the image edges are clipped; one wholly outside does nothing.
   scene.invalid_patches = {patch, edge, {-20, -20, 40, 30}, {700, 100, 10, 10}};
-  const AnalyticFrame frame = RenderAnalytic(scene, Pose(0.6, 30), kK);
+  const AnalyticFrame frame = RenderAnalytic(scene, CameraPose::FromRig(0.6, 30), kK);
   cv::Mat1b holes(kK.height, kK.width, std::uint8_t{0});
   for (const cv::Rect& r : {patch, cv::Rect(620, 460, 20, 20), cv::Rect(0, 0, 20, 10)}) {
     holes(r).setTo(255);
@@ -228,7 +220,7 @@ TEST(RenderAnalytic, InvalidPatchesZeroDepthOnly) {
 }
 
 TEST(AddKinectNoise, QuantizesDisparityToEighthPixel) {
-  DepthImage depth = RenderAnalytic(AnalyticScene{}, Pose(0.6, 20), kK).depth;
+  DepthImage depth = RenderAnalytic(AnalyticScene{}, CameraPose::FromRig(0.6, 20), kK).depth;
   const DepthImage original = depth.clone();
   KinectNoiseOptions options;
   options.sigma_disparity_px = 0;
@@ -275,7 +267,7 @@ TEST(AddKinectNoise, DepthStdMatchesDisparityNoise) {
 }
 
 TEST(AddKinectNoise, SeedDeterminesTheNoise) {
-  const DepthImage clean = RenderAnalytic(AnalyticScene{}, Pose(0.6, 20), kK).depth;
+  const DepthImage clean = RenderAnalytic(AnalyticScene{}, CameraPose::FromRig(0.6, 20), kK).depth;
   KinectNoiseOptions options;
   DepthImage a = clean.clone(), b = clean.clone(), c = clean.clone();
   AddKinectNoise(options, kK, &a);

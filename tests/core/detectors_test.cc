@@ -26,11 +26,7 @@ struct Rig {
 const Rig kRigs[] = {{0.3, 20}, {0.5, 20}, {0.8, 30}, {1.2, 45}};
 
 CameraPose Pose(const Rig& rig, double roll = 0) {
-  CameraPose pose;
-  pose.height_m = rig.height;
-  pose.pitch_deg = rig.pitch;
-  pose.roll_deg = roll;
-  return pose;
+  return CameraPose::FromRig(rig.height, rig.pitch, roll);
 }
 
 DoubleExponential Calibrate(const CameraPose& pose) {

@@ -13,14 +13,6 @@ using test::ClutteredRoom;
 
 const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 
-CameraPose Pose(double height, double pitch, double roll) {
-  CameraPose pose;
-  pose.height_m = height;
-  pose.pitch_deg = pitch;
-  pose.roll_deg = roll;
-  return pose;
-}
-
 // Labels of the band of half-width `band_m` (metres of height) around the true plane.
 LabelImage TruePlaneBand(const DepthImage& depth, const CameraPose& pose, double band_m) {
   const GroundPlane plane = GroundPlane::FromPose(pose.height_m, pose.pitch_deg, pose.roll_deg, kK);
@@ -37,7 +29,7 @@ LabelImage TruePlaneBand(const DepthImage& depth, const CameraPose& pose, double
 }
 
 TEST(GroundPlane, FromPoseMatchesRenderedFloorAndRoundTrips) {
-  const CameraPose pose = Pose(0.7, 30, -12);
+  const CameraPose pose = CameraPose::FromRig(0.7, 30, -12);
   const GroundPlane plane = GroundPlane::FromPose(0.7, 30, -12, kK);
   EXPECT_NEAR(plane.height_m, 0.7, 1e-12);
   EXPECT_NEAR(plane.pitch_deg, 30, 1e-9);
@@ -66,7 +58,7 @@ TEST(PlaneDetector, RecoversHeightPitchRollOnNoiseFreeFrames) {
   for (const auto& [height, pitch] : rigs) {
     {
       for (double roll : {-25.0, 0.0, 18.0}) {
-        const CameraPose pose = Pose(height, pitch, roll);
+        const CameraPose pose = CameraPose::FromRig(height, pitch, roll);
         const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), pose, kK);
         const PlaneDetectionResult result = DetectPlane(frame.depth, kK);
         ASSERT_TRUE(result.ok()) << result.message << " at " << height << ", " << pitch << ", "
@@ -86,7 +78,8 @@ TEST(PlaneDetector, RecoversHeightPitchRollOnNoiseFreeFrames) {
 
 TEST(PlaneDetector, StaysAccurateWithKinectNoiseAndBeatsConstantBandCeiling) {
   KinectNoiseOptions noise;
-  for (const CameraPose& pose : {Pose(0.5, 20, 0), Pose(0.8, 30, 10), Pose(1.0, 40, -20)}) {
+  for (const CameraPose& pose : {CameraPose::FromRig(0.5, 20, 0), CameraPose::FromRig(0.8, 30, 10),
+                                 CameraPose::FromRig(1.0, 40, -20)}) {
     AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), pose, kK);
     AddKinectNoise(noise, kK, &frame.depth);
     ++noise.seed;
@@ -104,7 +97,7 @@ TEST(PlaneDetector, StaysAccurateWithKinectNoiseAndBeatsConstantBandCeiling) {
 }
 
 TEST(PlaneDetector, ConstantBandIsMetresOfHeight) {
-  const CameraPose pose = Pose(0.6, 25, 5);
+  const CameraPose pose = CameraPose::FromRig(0.6, 25, 5);
   const AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), pose, kK);
   PlaneOptions options;
   options.threshold.mode = ThresholdMode::kConstant;
@@ -119,7 +112,7 @@ TEST(PlaneDetector, ConstantBandIsMetresOfHeight) {
 }
 
 TEST(PlaneDetector, IsDeterministicForASeed) {
-  AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), Pose(0.6, 25, 5), kK);
+  AnalyticFrame frame = RenderAnalytic(ClutteredRoom(), CameraPose::FromRig(0.6, 25, 5), kK);
   AddKinectNoise({}, kK, &frame.depth);
   const PlaneDetectionResult a = DetectPlane(frame.depth, kK), b = DetectPlane(frame.depth, kK);
   EXPECT_EQ(a.plane.alpha, b.plane.alpha);

@@ -25,21 +25,13 @@ Mesh Floor(float half = 60.f) {
               Label::kGround);
 }
 
-CameraPose Pose(double height, double pitch, double roll = 0) {
-  CameraPose pose;
-  pose.height_m = height;
-  pose.pitch_deg = pitch;
-  pose.roll_deg = roll;
-  return pose;
-}
-
 TEST(RayCaster, FloorDepthMatchesTheClosedForm) {
   Scene scene;
   scene.meshes = {Floor()};
   const RayCaster caster(scene);
   for (double h : {0.3, 0.7, 1.2}) {
     for (double pitch : {5.0, 20.0, 45.0}) {
-      const CastResult r = caster.Cast(kK, Pose(h, pitch).WorldFromCamera());
+      const CastResult r = caster.Cast(kK, CameraPose::FromRig(h, pitch).WorldFromCamera());
       const double phi = pitch * M_PI / 180;
       int checked = 0;
       for (int v = 0; v < kK.height; ++v) {
@@ -65,7 +57,7 @@ TEST(RayCaster, RolledFloorMatchesTheGroundPlane) {
   scene.meshes = {Floor()};
   const RayCaster caster(scene);
   for (double roll : {-20.0, 12.0}) {
-    const CastResult r = caster.Cast(kK, Pose(0.6, 25, roll).WorldFromCamera());
+    const CastResult r = caster.Cast(kK, CameraPose::FromRig(0.6, 25, roll).WorldFromCamera());
     const GroundPlane plane = GroundPlane::FromPose(0.6, 25, roll, kK);
     for (int v = 0; v < kK.height; v += 3) {
       for (int u = 0; u < kK.width; u += 3) {
@@ -82,7 +74,7 @@ TEST(RayCaster, BoxFaceAtItsExactDepthWithEdgesWithinAPixel) {
   Scene scene;
   scene.meshes = {Floor(), Box({-0.4f, 0.f, 2.f}, {0.3f, 0.8f, 2.5f}, Label::kObstacle)};
   const RayCaster caster(scene);
-  const CastResult r = caster.Cast(kK, Pose(0.5, 0).WorldFromCamera());
+  const CastResult r = caster.Cast(kK, CameraPose::FromRig(0.5, 0).WorldFromCamera());
   // World x is camera -x (x right = world left), world y up is camera -y.
   const double u_left = kK.cx - 0.3 * kK.fx / 2.0, u_right = kK.cx + 0.4 * kK.fx / 2.0;
   const double v_top = kK.cy - 0.3 * kK.fy / 2.0, v_bottom = kK.cy + 0.5 * kK.fy / 2.0;
@@ -109,7 +101,7 @@ TEST(RayCaster, ProjectorShadowLiesLeftOfTheBoxWithTheDisparityWidth) {
   const RayCaster caster(scene);
   CastOptions options;
   options.projector_offset_m = 0.075;
-  const CastResult r = caster.Cast(kK, Pose(0.75, 0).WorldFromCamera(), options);
+  const CastResult r = caster.Cast(kK, CameraPose::FromRig(0.75, 0).WorldFromCamera(), options);
   const int v = static_cast<int>(kK.cy);
   int shadow = 0, first = -1, last = -1;
   for (int u = 0; u < kK.width; ++u) {
@@ -126,7 +118,8 @@ TEST(RayCaster, ProjectorShadowLiesLeftOfTheBoxWithTheDisparityWidth) {
   EXPECT_NEAR(last, box_left, 1.5);
   EXPECT_LT(first, box_left);
   // Without a projector offset there is no shadow.
-  EXPECT_EQ(cv::countNonZero(caster.Cast(kK, Pose(0.75, 0).WorldFromCamera()).shadow), 0);
+  EXPECT_EQ(
+      cv::countNonZero(caster.Cast(kK, CameraPose::FromRig(0.75, 0).WorldFromCamera()).shadow), 0);
 }
 
 TEST(RayCaster, NoReturnMaterialsAndRangeLimitsKeepTheLabel) {
@@ -139,7 +132,7 @@ TEST(RayCaster, NoReturnMaterialsAndRangeLimitsKeepTheLabel) {
   CastOptions options;
   options.min_range_m = 0.5;
   options.max_range_m = 4.0;
-  const CastResult r = caster.Cast(kK, Pose(0.6, 20).WorldFromCamera(), options);
+  const CastResult r = caster.Cast(kK, CameraPose::FromRig(0.6, 20).WorldFromCamera(), options);
   int box = 0, far = 0;
   for (int v = 0; v < kK.height; ++v) {
     for (int u = 0; u < kK.width; ++u) {
@@ -170,7 +163,7 @@ TEST(RayCaster, AgreesWithTheAnalyticRenderer) {
     scene.meshes.push_back(Box(b.min.cast<float>(), b.max.cast<float>(), Label::kObstacle));
   }
   const RayCaster caster(scene);
-  const CameraPose pose = Pose(0.6, 25, 7);
+  const CameraPose pose = CameraPose::FromRig(0.6, 25, 7);
   const AnalyticFrame expected = RenderAnalytic(analytic, pose, kK);
   const CastResult r = caster.Cast(kK, pose.WorldFromCamera());
   int differ = 0;
@@ -226,7 +219,7 @@ TEST_F(GltfFloor, LoadedSceneRendersTheClosedFormFloor) {
   const Scene scene = LoadGltfScene(Path("floor.gltf"));
   ASSERT_EQ(scene.TriangleCount(), 2u);
   const RayCaster caster(scene);
-  CameraPose pose = Pose(0.8, 30);  // 0.8 m above y = 0, so 0.6 m above this floor
+  CameraPose pose = CameraPose::FromRig(0.8, 30);  // 0.8 m above y = 0, so 0.6 m above this floor
   const CastResult r = caster.Cast(kK, pose.WorldFromCamera());
   const double h = 0.6, phi = 30 * M_PI / 180;
   for (int v = 0; v < kK.height; v += 4) {
