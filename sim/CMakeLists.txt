@@ -1,3 +1,7 @@
+set(FLOORBENCH_SIM_SOURCES
+  dataset.cc raycaster.cc rgb_camera.cc scene.cc sensor_model.cc shading.cc trajectory.cc)
+# The procedural scene generator (floorbench scenegen).
+set(FLOORBENCH_SCENEGEN_SOURCES)
 floorbench_add_library(floorbench_sim
-  SOURCES dataset.cc raycaster.cc scene.cc sensor_model.cc trajectory.cc
+  SOURCES ${FLOORBENCH_SIM_SOURCES} ${FLOORBENCH_SCENEGEN_SOURCES}
   DEPS floorbench_core embree TinyGLTF::TinyGLTF TBB::tbb nlohmann_json::nlohmann_json)

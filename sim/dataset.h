@@ -20,11 +20,13 @@ struct RenderJob {
   DepthSensorModel sensor = DepthSensorModel::Kinect();
   std::uint32_t seed = 1;
   std::string scene_path;  // recorded in sequence.json
+  bool render_rgb = true;  // the rig's RGB camera into DIR/rgb
 };
 
 // Writes DIR/sequence.json, DIR/depth/NNNNNN.png (uint16 mm, 0 = invalid), DIR/depth_gt/NNNNNN.exr
-// (float32 metres, exact, 0 where no surface) and DIR/labels/NNNNNN.png into `folder`, which must
-// exist. `progress` is called after each frame with the number done. Returns the frame count.
+// (float32 metres, exact, 0 where no surface), DIR/labels/NNNNNN.png and, with render_rgb,
+// DIR/rgb/NNNNNN.png (8-bit colour from the rig's RGB camera) into `folder`, which must exist.
+// `progress` is called after each frame with the number done. Returns the frame count.
 int RenderSequence(const Scene& scene, const RenderJob& job, const std::string& folder,
                    const std::function<void(int done, int total)>& progress = {});
 

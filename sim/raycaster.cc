@@ -8,8 +8,11 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string>
+
+#include "sim/shading.h"
 
 namespace floorbench::sim {
 namespace {
@@ -56,6 +59,50 @@ struct Packet<4> {
   }
 };
 
+// Camera rays of one packet: lanes past the tile's edge are invalid. A camera ray with z = 1
+// makes the hit distance the z-depth.
+template <typename P>
+void SetPrimaryRays(const CameraIntrinsics& k, const Eigen::Matrix3d& rotation,
+                    const Eigen::Vector3d& origin, int bx, int by, int x1, int y1, int* valid,
+                    typename P::RayHit* rh) {
+  constexpr int n = P::kWidth * P::kHeight;
+  for (int i = 0; i < n; ++i) {
+    const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
+    valid[i] = (u < x1 && v < y1) ? -1 : 0;
+    const Eigen::Vector3d d = rotation * k.Ray(u, v);
+    rh->ray.org_x[i] = static_cast<float>(origin.x());
+    rh->ray.org_y[i] = static_cast<float>(origin.y());
+    rh->ray.org_z[i] = static_cast<float>(origin.z());
+    rh->ray.dir_x[i] = static_cast<float>(d.x());
+    rh->ray.dir_y[i] = static_cast<float>(d.y());
+    rh->ray.dir_z[i] = static_cast<float>(d.z());
+    rh->ray.tnear[i] = 0.f;
+    rh->ray.tfar[i] = kInf;
+    rh->ray.time[i] = 0.f;
+    rh->ray.mask[i] = 0xFFFFFFFFu;
+    rh->ray.id[i] = i;
+    rh->ray.flags[i] = 0;
+    rh->hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+  }
+}
+
+// One lane of an occlusion ray packet.
+template <typename Ray>
+void SetRay(const Eigen::Vector3d& from, const Eigen::Vector3d& dir, float tfar, int i, Ray* r) {
+  r->org_x[i] = static_cast<float>(from.x());
+  r->org_y[i] = static_cast<float>(from.y());
+  r->org_z[i] = static_cast<float>(from.z());
+  r->dir_x[i] = static_cast<float>(dir.x());
+  r->dir_y[i] = static_cast<float>(dir.y());
+  r->dir_z[i] = static_cast<float>(dir.z());
+  r->tnear[i] = 1e-4f;
+  r->tfar[i] = tfar;
+  r->time[i] = 0.f;
+  r->mask[i] = 0xFFFFFFFFu;
+  r->id[i] = i;
+  r->flags[i] = 0;
+}
+
 void OnEmbreeError(void* message, RTCError code, const char* text) {
   if (code != RTC_ERROR_NONE && message != nullptr) {
     *static_cast<std::string*>(message) = text != nullptr ? text : "unknown Embree error";
@@ -78,6 +125,12 @@ struct RayCaster::Impl {
 void CastOptions::Check() const {
   if (!(min_range_m >= 0) || !(max_range_m > min_range_m) || !std::isfinite(projector_offset_m)) {
     throw std::invalid_argument("CastOptions: need 0 <= min_range < max_range, finite offset");
+  }
+}
+
+void ShadeOptions::Check() const {
+  if (!(ambient_lux >= 0) || !std::isfinite(ambient_lux)) {
+    throw std::invalid_argument("ShadeOptions: ambient_lux must be finite and >= 0");
   }
 }
 
@@ -156,27 +209,9 @@ void RayCaster::CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wor
   alignas(64) typename P::Ray shadow;
   for (int by = y0; by < y1; by += P::kHeight) {
     for (int bx = x0; bx < x1; bx += P::kWidth) {
-      for (int i = 0; i < N; ++i) {
-        const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
-        valid[i] = (u < x1 && v < y1) ? -1 : 0;
-        // A camera ray with z = 1 makes the hit distance the z-depth.
-        const Eigen::Vector3d d = rotation * k.Ray(u, v);
-        rh.ray.org_x[i] = static_cast<float>(origin.x());
-        rh.ray.org_y[i] = static_cast<float>(origin.y());
-        rh.ray.org_z[i] = static_cast<float>(origin.z());
-        rh.ray.dir_x[i] = static_cast<float>(d.x());
-        rh.ray.dir_y[i] = static_cast<float>(d.y());
-        rh.ray.dir_z[i] = static_cast<float>(d.z());
-        rh.ray.tnear[i] = 0.f;
-        rh.ray.tfar[i] = kInf;
-        rh.ray.time[i] = 0.f;
-        rh.ray.mask[i] = 0xFFFFFFFFu;
-        rh.ray.id[i] = i;
-        rh.ray.flags[i] = 0;
-        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      }
+      SetPrimaryRays<P>(k, rotation, origin, bx, by, x1, y1, valid, &rh);
       P::Intersect(valid, impl_->scene, &context, &rh);
-      int shadow_valid[N];
+      alignas(64) int shadow_valid[N];  // Embree reads masks as aligned vectors
       for (int i = 0; i < N; ++i) {
         shadow_valid[i] = 0;
         if (valid[i] == 0 || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
@@ -199,18 +234,7 @@ void RayCaster::CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wor
           const Eigen::Vector3d hit = origin + static_cast<double>(t) * d.cast<double>();
           const Eigen::Vector3d to = hit - projector;
           shadow_valid[i] = -1;
-          shadow.org_x[i] = static_cast<float>(projector.x());
-          shadow.org_y[i] = static_cast<float>(projector.y());
-          shadow.org_z[i] = static_cast<float>(projector.z());
-          shadow.dir_x[i] = static_cast<float>(to.x());
-          shadow.dir_y[i] = static_cast<float>(to.y());
-          shadow.dir_z[i] = static_cast<float>(to.z());
-          shadow.tnear[i] = 1e-4f;
-          shadow.tfar[i] = 1.f - 1e-4f;
-          shadow.time[i] = 0.f;
-          shadow.mask[i] = 0xFFFFFFFFu;
-          shadow.id[i] = i;
-          shadow.flags[i] = 0;
+          SetRay(projector, to, 1.f - 1e-4f, i, &shadow);
         }
       }
       if (options.projector_offset_m == 0) continue;
@@ -226,6 +250,109 @@ void RayCaster::CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wor
   }
 }
 
+template <typename Tile>
+void RayCaster::ForEachTile(const CameraIntrinsics& k, const Tile& tile) const {
+  constexpr int kTile = 16;
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, k.height, kTile, 0, k.width, kTile),
+                    [&](const tbb::blocked_range2d<int>& r) {
+                      tile(r.cols().begin(), r.rows().begin(), r.cols().end(), r.rows().end());
+                    });
+}
+
+template <int N>
+void RayCaster::ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
+                          const std::vector<Light>& lights, const ShadeOptions& options, int x0,
+                          int y0, int x1, int y1, cv::Mat3f* out) const {
+  using P = Packet<N>;
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  const Eigen::Matrix3d rotation = world_from_camera.linear();
+  const Eigen::Vector3d origin = world_from_camera.translation();
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) int valid[N];
+  alignas(64) int shadow_valid[N];
+  alignas(64) typename P::RayHit rh;
+  alignas(64) typename P::Ray shadow;
+  Eigen::Vector3d point[N], normal[N], irradiance[N], arriving[N];
+  Eigen::Vector3f albedo[N];
+  for (int by = y0; by < y1; by += P::kHeight) {
+    for (int bx = x0; bx < x1; bx += P::kWidth) {
+      SetPrimaryRays<P>(k, rotation, origin, bx, by, x1, y1, valid, &rh);
+      P::Intersect(valid, impl_->scene, &context, &rh);
+      bool any = false;
+      for (int i = 0; i < N; ++i) {
+        if (valid[i] == 0 || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+          valid[i] = 0;
+          continue;
+        }
+        any = true;
+        const Mesh& mesh = scene_.meshes[impl_->mesh_of_geometry[rh.hit.geomID[i]]];
+        const Eigen::Vector3d d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+        Eigen::Vector3d n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+        n.normalize();
+        if (n.dot(d) > 0) n = -n;  // the side the camera sees
+        normal[i] = n;
+        // Off the surface along its normal, so occlusion rays do not hit their own triangle.
+        point[i] = origin + static_cast<double>(rh.ray.tfar[i]) * d + 1e-4 * n;
+        albedo[i] = SurfaceAlbedo(scene_, mesh, static_cast<int>(rh.hit.primID[i]), rh.hit.u[i],
+                                  rh.hit.v[i]);
+        irradiance[i] = Eigen::Vector3d::Constant(options.ambient_lux);
+      }
+      if (!any) continue;
+      for (const Light& light : lights) {
+        for (int i = 0; i < N; ++i) {
+          shadow_valid[i] = 0;
+          if (valid[i] == 0) continue;
+          const LightSample sample = SampleLight(light, point[i]);
+          const double cosine = normal[i].dot(sample.to_light);
+          arriving[i] = sample.irradiance * std::max(0.0, cosine);
+          if (!(cosine > 0) || !(sample.irradiance.maxCoeff() > 0)) continue;
+          if (!options.shadows) {
+            irradiance[i] += arriving[i];
+            continue;
+          }
+          shadow_valid[i] = -1;
+          const float tfar = std::isinf(sample.distance_m)
+                                 ? kInf
+                                 : static_cast<float>(sample.distance_m) * (1.f - 1e-5f);
+          SetRay(point[i], sample.to_light, tfar, i, &shadow);
+        }
+        if (!options.shadows) continue;
+        P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
+        for (int i = 0; i < N; ++i) {
+          if (shadow_valid[i] != 0 && shadow.tfar[i] >= 0.f) irradiance[i] += arriving[i];
+        }
+      }
+      for (int i = 0; i < N; ++i) {
+        if (valid[i] == 0) continue;
+        const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
+        const Eigen::Vector3f radiance =
+            albedo[i].cwiseProduct(irradiance[i].template cast<float>()) / std::numbers::pi_v<float>;
+        (*out)(v, u) = cv::Vec3f(radiance.x(), radiance.y(), radiance.z());
+      }
+    }
+  }
+}
+
+cv::Mat3f RayCaster::Shade(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
+                           const std::vector<Light>& lights, const ShadeOptions& options) const {
+  k.Check();
+  options.Check();
+  cv::Mat3f out(k.height, k.width, cv::Vec3f(0, 0, 0));
+  ForEachTile(k, [&](int x0, int y0, int x1, int y1) {
+    if (packet_width_ == 16) {
+      ShadeTile<16>(k, world_from_camera, lights, options, x0, y0, x1, y1, &out);
+    } else if (packet_width_ == 8) {
+      ShadeTile<8>(k, world_from_camera, lights, options, x0, y0, x1, y1, &out);
+    } else {
+      ShadeTile<4>(k, world_from_camera, lights, options, x0, y0, x1, y1, &out);
+    }
+  });
+  return out;
+}
+
 CastResult RayCaster::Cast(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
                            const CastOptions& options) const {
   k.Check();
@@ -236,19 +363,15 @@ CastResult RayCaster::Cast(const CameraIntrinsics& k, const Eigen::Isometry3d& w
   out.cos_incidence = cv::Mat1f(k.height, k.width, 0.f);
   out.shadow = cv::Mat1b(k.height, k.width, std::uint8_t{0});
   out.no_return = cv::Mat1b(k.height, k.width, std::uint8_t{0});
-  constexpr int kTile = 16;
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, k.height, kTile, 0, k.width, kTile),
-                    [&](const tbb::blocked_range2d<int>& r) {
-                      const int x0 = r.cols().begin(), x1 = r.cols().end();
-                      const int y0 = r.rows().begin(), y1 = r.rows().end();
-                      if (packet_width_ == 16) {
-                        CastTile<16>(k, world_from_camera, options, x0, y0, x1, y1, &out);
-                      } else if (packet_width_ == 8) {
-                        CastTile<8>(k, world_from_camera, options, x0, y0, x1, y1, &out);
-                      } else {
-                        CastTile<4>(k, world_from_camera, options, x0, y0, x1, y1, &out);
-                      }
-                    });
+  ForEachTile(k, [&](int x0, int y0, int x1, int y1) {
+    if (packet_width_ == 16) {
+      CastTile<16>(k, world_from_camera, options, x0, y0, x1, y1, &out);
+    } else if (packet_width_ == 8) {
+      CastTile<8>(k, world_from_camera, options, x0, y0, x1, y1, &out);
+    } else {
+      CastTile<4>(k, world_from_camera, options, x0, y0, x1, y1, &out);
+    }
+  });
   return out;
 }
 

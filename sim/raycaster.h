@@ -30,6 +30,13 @@ struct CastResult {
   cv::Mat1b no_return;      // 255 where the hit material returns no IR (absorbing, specular)
 };
 
+// Lambert shading for the RGB camera.
+struct ShadeOptions {
+  double ambient_lux = 0.0;  // uniform irradiance reaching every surface
+  bool shadows = true;       // occlusion ray to each light
+  void Check() const;
+};
+
 class RayCaster {
  public:
   // Builds the BVH. `scene` must outlive the caster. Throws std::invalid_argument for a mesh
@@ -44,6 +51,11 @@ class RayCaster {
   CastResult Cast(const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& world_from_camera,
                   const CastOptions& options = {}) const;
 
+  // Linear RGB radiance (R, G, B) of a Lambert world: albedo / pi times the irradiance of the
+  // ambient term and of every light that reaches the point (hard shadows); 0 where no surface.
+  cv::Mat3f Shade(const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& world_from_camera,
+                  const std::vector<Light>& lights, const ShadeOptions& options = {}) const;
+
   int PacketWidth() const { return packet_width_; }
   const Scene& scene() const { return scene_; }
 
@@ -52,6 +64,12 @@ class RayCaster {
   template <int N>
   void CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
                 const CastOptions& options, int x0, int y0, int x1, int y1, CastResult* out) const;
+  template <int N>
+  void ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
+                 const std::vector<Light>& lights, const ShadeOptions& options, int x0, int y0,
+                 int x1, int y1, cv::Mat3f* out) const;
+  template <typename Tile>
+  void ForEachTile(const CameraIntrinsics& k, const Tile& tile) const;
 
   const Scene& scene_;
   std::unique_ptr<Impl> impl_;

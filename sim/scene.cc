@@ -470,6 +470,7 @@ class SceneBuilder {
     visiting_[i] = visited_[i] = true;
     const Eigen::Matrix4d world = parent * LocalMatrix(node, index);
     tag = NodeTag(node, index).value_or(tag);
+    AddLight(node, index, world);
     if (node.mesh != -1) {
       const tinygltf::Mesh& mesh = At(model_.meshes, node.mesh, "mesh");
       if (tag != Tag::kIgnore) AddMesh(mesh, NodeName(node, index), world, tag);
@@ -514,6 +515,56 @@ class SceneBuilder {
 
   static std::string NodeName(const tinygltf::Node& node, int index) {
     return node.name.empty() ? "node" + std::to_string(index) : node.name;
+  }
+
+  // --- Lights (KHR_lights_punctual) ---
+
+  void AddLight(const tinygltf::Node& node, int index, const Eigen::Matrix4d& world) {
+    const auto extension = node.extensions.find("KHR_lights_punctual");
+    if (extension == node.extensions.end()) return;
+    const std::string where = "node " + std::to_string(index) + ": KHR_lights_punctual";
+    const tinygltf::Value& ref = extension->second;
+    if (!ref.IsObject() || !ref.Has("light") || !ref.Get("light").IsInt()) {
+      Fail(where + " needs an integer 'light'");
+    }
+    if (scene_.lights.size() >= kMaxLights)
+      Fail("more than " + std::to_string(kMaxLights) + " lights");
+    const tinygltf::Light& in = At(model_.lights, ref.Get("light").Get<int>(), "light");
+    Light out;
+    out.name = in.name;
+    if (in.type == "directional") {
+      out.type = Light::Type::kDirectional;
+    } else if (in.type == "point") {
+      out.type = Light::Type::kPoint;
+    } else if (in.type == "spot") {
+      out.type = Light::Type::kSpot;
+    } else {
+      Fail(where + ": light type must be directional, point or spot, not \"" + in.type + "\"");
+    }
+    if (!in.color.empty()) {
+      if (in.color.size() != 3 || !AllFinite(in.color) ||
+          *std::min_element(in.color.begin(), in.color.end()) < 0) {
+        Fail(where + ": color must be 3 finite numbers >= 0");
+      }
+      out.color = Eigen::Vector3d(in.color[0], in.color[1], in.color[2]);
+    }
+    const double outer = in.spot.outerConeAngle, inner = in.spot.innerConeAngle;
+    if (!std::isfinite(in.intensity) || in.intensity < 0 || !std::isfinite(in.range) ||
+        in.range < 0 || !(inner >= 0 && inner < outer && outer <= std::numbers::pi / 2)) {
+      Fail(where +
+           ": intensity and range must be >= 0 and 0 <= innerConeAngle < "
+           "outerConeAngle <= pi/2");
+    }
+    out.intensity = in.intensity;
+    out.range_m = in.range;
+    out.inner_cone_rad = inner;
+    out.outer_cone_rad = outer;
+    // A light shines along its node's -z; scale does not apply to lights.
+    out.position_in_world = world.topRightCorner<3, 1>();
+    const Eigen::Vector3d direction = -world.block<3, 1>(0, 2);
+    if (!(direction.norm() > 0)) Fail(where + ": the node's transform has no direction");
+    out.direction_in_world = direction.normalized();
+    scene_.lights.push_back(std::move(out));
   }
 
   // --- Meshes ---
@@ -713,6 +764,7 @@ class SceneBuilder {
   }
 
   static constexpr int kNotConverted = -2;
+  static constexpr std::size_t kMaxLights = 256;
 
   const std::string& path_;
   const SceneLoadOptions& options_;

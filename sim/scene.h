@@ -29,8 +29,23 @@ struct Mesh {
   int material = -1;                       // index into Scene::materials, or -1 (default)
 };
 
+// A KHR_lights_punctual light placed in the world. Units are glTF's: a directional light's
+// intensity is illuminance (lux), a point or spot light's luminous intensity (candela).
+struct Light {
+  enum class Type { kDirectional, kPoint, kSpot };
+  Type type = Type::kDirectional;
+  Eigen::Vector3d color = Eigen::Vector3d::Ones();  // linear RGB
+  double intensity = 1.0;
+  Eigen::Vector3d position_in_world = Eigen::Vector3d::Zero();  // point and spot
+  Eigen::Vector3d direction_in_world{0, -1, 0};  // where the light travels (unit); not point
+  double range_m = 0.0;                          // 0: unlimited
+  double inner_cone_rad = 0.0, outer_cone_rad = 0.7853981633974483;  // spot
+  std::string name;
+};
+
 struct Scene {
   std::vector<Mesh> meshes;
+  std::vector<Light> lights;  // empty: the renderer's default lights
   std::vector<Material> materials;
   std::vector<cv::Mat3b> textures;    // BGR, as OpenCV
   double floor_y = 0.0;               // the floor plane's height in the world

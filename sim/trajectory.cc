@@ -40,6 +40,7 @@ void Rig::Check(const std::string& source) const {
   if (!(std::abs(pitch_deg) < 90)) throw InputError(source + ": pitch_deg must be in (-90, 90)");
   if (!(std::abs(roll_deg) <= 90)) throw InputError(source + ": roll_deg must be in [-90, 90]");
   if (!std::isfinite(yaw_offset_deg)) throw InputError(source + ": yaw_offset_deg not finite");
+  rgb.Check(source + ": rgb_camera");
 }
 
 Rig ReadRig(const std::string& path) {
@@ -50,6 +51,7 @@ Rig ReadRig(const std::string& path) {
   rig.pitch_deg = Number(j, "pitch_deg", rig.pitch_deg, path);
   rig.roll_deg = Number(j, "roll_deg", rig.roll_deg, path);
   rig.yaw_offset_deg = Number(j, "yaw_offset_deg", rig.yaw_offset_deg, path);
+  if (j.contains("rgb_camera")) rig.rgb = ReadRgbCamera(j["rgb_camera"], path + ": rgb_camera");
   rig.Check(path);
   return rig;
 }

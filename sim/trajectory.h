@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/analytic_scene.h"
+#include "sim/rgb_camera.h"
 
 namespace floorbench::sim {
 
@@ -17,9 +18,11 @@ struct Rig {
   double pitch_deg = 20.0;
   double roll_deg = 0.0;
   double yaw_offset_deg = 0.0;
+  RgbCamera rgb;  // the colour camera, relative to the depth camera
   void Check(const std::string& source = "rig") const;  // throws InputError
 };
-Rig ReadRig(const std::string& path);  // JSON: height_m, pitch_deg, roll_deg, yaw_offset_deg
+// JSON: height_m, pitch_deg, roll_deg, yaw_offset_deg and an optional "rgb_camera" object.
+Rig ReadRig(const std::string& path);
 
 // The robot on the floor: position (x, z) and heading (yaw; 0 faces world +z).
 struct RobotPose {

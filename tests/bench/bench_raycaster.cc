@@ -1,4 +1,5 @@
-// Depth + labels + projector shadows at 640x480 on a ~100k-triangle room, all cores (TBB).
+// Depth + labels + projector shadows, and RGB (textured Lambert, two lights, hard shadows), at
+// 640x480 on a ~100k-triangle room, all cores (TBB).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -7,6 +8,8 @@
 
 #include "core/analytic_scene.h"
 #include "sim/raycaster.h"
+#include "sim/rgb_camera.h"
+#include "sim/shading.h"
 #include "tests/testing/meshes.h"
 
 namespace floorbench::sim {
@@ -20,8 +23,9 @@ Scene Room() {
   constexpr float kHalf = 6.f;
   for (int i = 0; i <= kCells; ++i) {
     for (int j = 0; j <= kCells; ++j) {
-      floor.vertices.emplace_back(-kHalf + 2 * kHalf * j / kCells, 0.f,
-                                  -kHalf + 2 * kHalf * i / kCells);
+      const float x = -kHalf + 2 * kHalf * j / kCells, z = -kHalf + 2 * kHalf * i / kCells;
+      floor.vertices.emplace_back(x, 0.f, z);
+      floor.uvs.emplace_back(x, z);
     }
   }
   for (int i = 0; i < kCells; ++i) {
@@ -32,7 +36,15 @@ Scene Room() {
     }
   }
   floor.labels.assign(floor.triangles.size(), Label::kGround);
+  floor.material = 0;
   scene.meshes.push_back(floor);
+  // A 256 x 256 noise texture, one repeat per metre.
+  cv::Mat3b texture(256, 256);
+  cv::randu(texture, cv::Scalar::all(0), cv::Scalar::all(255));
+  scene.textures.push_back(texture);
+  Material tiles;
+  tiles.texture = 0;
+  scene.materials.push_back(tiles);
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> pos(-5.5f, 5.5f), size(0.05f, 0.4f);
   Mesh boxes;
@@ -65,6 +77,44 @@ void BM_CastDepthLabelsShadows(benchmark::State& state) {
       benchmark::Counter(2.0 * k.width * k.height, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_CastDepthLabelsShadows)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+CameraPose BenchPose() {
+  CameraPose pose;
+  pose.height_m = 0.6;
+  pose.pitch_deg = 20;
+  pose.z_m = -5.0;
+  return pose;
+}
+
+// Shading alone at one ray per pixel: primary rays plus one occlusion ray per light and hit.
+void BM_ShadeRgb(benchmark::State& state) {
+  const Scene scene = Room();
+  const RayCaster caster(scene);
+  const std::vector<Light> lights = DefaultLights();
+  const CameraIntrinsics k = KinectV1RgbIntrinsics();
+  const Eigen::Isometry3d pose = BenchPose().WorldFromCamera();
+  for (auto _ : state) benchmark::DoNotOptimize(caster.Shade(k, pose, lights));
+  state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rays/s"] = benchmark::Counter((1.0 + lights.size()) * k.width * k.height,
+                                                benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ShadeRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A whole RGB frame as `render` makes it: the default 2 x 2 supersampling, exposure, noise.
+void BM_RgbFrame(benchmark::State& state) {
+  const Scene scene = Room();
+  const RayCaster caster(scene);
+  const RgbCamera camera;
+  const Eigen::Isometry3d pose = BenchPose().WorldFromCamera();
+  std::uint32_t seed = 1;
+  for (auto _ : state) {
+    const cv::Mat3f radiance = RenderRadiance(caster, camera, pose, {});
+    benchmark::DoNotOptimize(ExposeRgb(radiance, 1.0, camera.noise_sigma, seed++));
+  }
+  state.counters["supersample"] = camera.supersample;
+  state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_RgbFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace floorbench::sim

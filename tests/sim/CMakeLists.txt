@@ -1,3 +1,4 @@
-foreach(name raycaster scene sensor_model trajectory)
+foreach(name raycaster rgb scene sensor_model shading trajectory)
   floorbench_add_test(sim ${name} SOURCES ${name}_test.cc DEPS floorbench_sim)
 endforeach()
+# Scene generator tests.

@@ -526,5 +526,64 @@ TEST_F(GltfSceneTest, LabelAndHierarchyErrors) {
   ExpectInputError(quaternion.WriteGltf(dir_, "quaternion"));
 }
 
+TEST_F(GltfSceneTest, PunctualLightsArePlacedByTheirNodes) {
+  Gltf gltf = Floor();
+  gltf.doc()["extensionsUsed"] = {"KHR_lights_punctual"};
+  gltf.doc()["extensions"]["KHR_lights_punctual"]["lights"] = {
+      {{"type", "point"}, {"intensity", 40}, {"color", {1, 0.5, 0.25}}, {"range", 8}},
+      {{"type", "spot"},
+       {"intensity", 200},
+       {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
+      {{"type", "directional"}, {"intensity", 3}}};
+  const auto uses = [](int light) { return json{{"KHR_lights_punctual", {{"light", light}}}}; };
+  gltf.AddNode({{"translation", {1, 2.5, 3}}, {"extensions", uses(0)}});
+  // Rotated -90 degrees about x, its -z (the way a light shines) points down.
+  gltf.AddNode({{"translation", {0, 3, 1}},
+                {"rotation", {-std::sqrt(0.5), 0, 0, std::sqrt(0.5)}},
+                {"extensions", uses(1)}});
+  gltf.AddNode({{"extensions", uses(2)}});
+  const Scene scene = LoadGltfScene(gltf.WriteGltf(dir_, "lights"));
+  ASSERT_EQ(scene.lights.size(), 3u);
+  const Light& point = scene.lights[0];
+  EXPECT_EQ(point.type, Light::Type::kPoint);
+  EXPECT_TRUE(point.position_in_world.isApprox(Eigen::Vector3d(1, 2.5, 3)));
+  EXPECT_TRUE(point.color.isApprox(Eigen::Vector3d(1, 0.5, 0.25)));
+  EXPECT_EQ(point.intensity, 40);
+  EXPECT_EQ(point.range_m, 8);
+  const Light& spot = scene.lights[1];
+  EXPECT_EQ(spot.type, Light::Type::kSpot);
+  EXPECT_TRUE(spot.direction_in_world.isApprox(Eigen::Vector3d(0, -1, 0), 1e-9));
+  EXPECT_EQ(spot.inner_cone_rad, 0.2);
+  EXPECT_EQ(spot.outer_cone_rad, 0.5);
+  const Light& sun = scene.lights[2];
+  EXPECT_EQ(sun.type, Light::Type::kDirectional);
+  EXPECT_TRUE(sun.direction_in_world.isApprox(Eigen::Vector3d(0, 0, -1)));  // glTF's default
+}
+
+TEST_F(GltfSceneTest, LightErrors) {
+  auto with_light = [&](const json& light, const json& reference) {
+    Gltf gltf = Floor();
+    gltf.doc()["extensionsUsed"] = {"KHR_lights_punctual"};
+    gltf.doc()["extensions"]["KHR_lights_punctual"]["lights"] = {light};
+    gltf.AddNode({{"extensions", {{"KHR_lights_punctual", reference}}}});
+    return gltf;
+  };
+  const json point = {{"type", "point"}, {"intensity", 1}};
+  ExpectInputError(with_light(point, {{"light", 3}}).WriteGltf(dir_, "index"), "light index 3");
+  ExpectInputError(with_light(point, {{"light", "zero"}}).WriteGltf(dir_, "ref"), "light");
+  ExpectInputError(with_light({{"type", "area"}}, {{"light", 0}}).WriteGltf(dir_, "type"), "area");
+  ExpectInputError(with_light({{"type", "point"}, {"intensity", -1}}, {{"light", 0}})
+                       .WriteGltf(dir_, "negative"),
+                   "intensity");
+  ExpectInputError(
+      with_light({{"type", "point"}, {"color", {1, 1}}}, {{"light", 0}}).WriteGltf(dir_, "color"),
+      "color");
+  ExpectInputError(
+      with_light({{"type", "spot"}, {"spot", {{"innerConeAngle", 0.6}, {"outerConeAngle", 0.5}}}},
+                 {{"light", 0}})
+          .WriteGltf(dir_, "cone"),
+      "ConeAngle");
+}
+
 }  // namespace
 }  // namespace floorbench::sim

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -280,6 +281,40 @@ TEST_F(RenderTest, RendersADatasetThatSegmentReads) {
   const nlohmann::json first = nlohmann::json::parse(run.out.substr(0, run.out.find('\n')));
   EXPECT_NEAR(first["model"]["height_m"].get<double>(), 0.7, 0.002);  // mm PNG rounding
   EXPECT_NEAR(first["model"]["pitch_deg"].get<double>(), 30, 0.05);
+  // The RGB camera: Kinect colour intrinsics, 2.5 cm along the depth camera's x axis.
+  const cv::Mat rgb = cv::imread(P("ds/rgb/000001.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(rgb.type(), CV_8UC3);
+  EXPECT_EQ(rgb.cols, 640);
+  EXPECT_GT(cv::mean(rgb.rowRange(400, 480))[1], 60);  // the lit floor
+  EXPECT_EQ(sequence["rgb_camera"]["fx"].get<double>(), 525);
+  EXPECT_GT(sequence["rgb_camera"]["exposure_used"].get<double>(), 0);
+  Eigen::Matrix4d world_from_camera, world_from_rgb;
+  for (int i = 0; i < 16; ++i) {
+    world_from_camera(i / 4, i % 4) = sequence["frames"][1]["world_from_camera"][i];
+    world_from_rgb(i / 4, i % 4) = sequence["frames"][1]["world_from_rgb"][i];
+  }
+  const Eigen::Vector4d rgb_in_depth = world_from_camera.inverse() * world_from_rgb.col(3);
+  EXPECT_TRUE(rgb_in_depth.isApprox(Eigen::Vector4d(0.025, 0, 0, 1), 1e-9));
+}
+
+TEST_F(RenderTest, RigFileSetsTheRgbCameraAndNoRgbSkipsIt) {
+  const std::string scene = Room();
+  WriteText("rig.json", R"({"height_m": 0.5, "pitch_deg": 15,
+                            "rgb_camera": {"width": 320, "height": 240, "fx": 262.5, "fy": 262.5,
+                                           "cx": 159.5, "cy": 119.5, "noise_sigma": 0}})");
+  ASSERT_EQ(
+      Floorbench("render --scene " + scene + " --rig " + P("rig.json") + " --out " + P("small"))
+          .code,
+      0);
+  EXPECT_EQ(cv::imread(P("small/rgb/000000.png")).cols, 320);
+  ASSERT_EQ(Floorbench("render --scene " + scene + " --no-rgb --out " + P("none")).code, 0);
+  EXPECT_FALSE(fs::exists(P("none/rgb")));
+  EXPECT_FALSE(nlohmann::json::parse(Slurp(P("none/sequence.json"))).contains("rgb_camera"));
+  WriteText("bad_rig.json", R"({"rgb_camera": {"supersample": 0}})");
+  ExpectBadInput(
+      Floorbench("render --scene " + scene + " --rig " + P("bad_rig.json") + " --out " + P("bad")),
+      "bad_rig.json", "supersample");
+  EXPECT_FALSE(fs::exists(P("bad")));
 }
 
 TEST_F(RenderTest, SameSeedSameBytesAndBadInputs) {
@@ -290,6 +325,8 @@ TEST_F(RenderTest, SameSeedSameBytesAndBadInputs) {
   ASSERT_EQ(Floorbench(common + "--seed 6 --out " + P("c")).code, 0);
   EXPECT_EQ(Slurp(P("a/depth/000001.png")), Slurp(P("b/depth/000001.png")));
   EXPECT_NE(Slurp(P("a/depth/000001.png")), Slurp(P("c/depth/000001.png")));
+  EXPECT_EQ(Slurp(P("a/rgb/000001.png")), Slurp(P("b/rgb/000001.png")));
+  EXPECT_NE(Slurp(P("a/rgb/000001.png")), Slurp(P("c/rgb/000001.png")));
   ExpectBadInput(Floorbench(common + "--out " + P("a")), "a", "not empty");
   WriteText("broken.gltf",
             "{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"uri\": "

@@ -34,6 +34,7 @@ int RunRender(const RenderArgs& args) {
   job.frames = args.frames;
   job.sensor = sim::ReadSensorModel(args.sensor);
   job.seed = args.seed;
+  job.render_rgb = !args.no_rgb;
   const sim::Scene scene = sim::LoadGltfScene(args.scene);
   for (const std::string& warning : scene.warnings) {
     std::fprintf(stderr, "floorbench: warning: %s: %s\n", args.scene.c_str(), warning.c_str());

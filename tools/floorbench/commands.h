@@ -25,6 +25,7 @@ struct RenderArgs {
   std::optional<double> height, pitch, roll;
   int frames = 0;
   unsigned seed = 1;
+  bool no_rgb = false;
 };
 int RunRender(const RenderArgs& args);
 

@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   render_cmd->add_option("--intrinsics", render.intrinsics, "Depth camera intrinsics file");
   render_cmd->add_option("--seed", render.seed, "Noise seed")->capture_default_str();
+  render_cmd->add_flag("--no-rgb", render.no_rgb, "Skip the RGB camera (depth and labels only)");
   render_cmd->add_option("--out", render.out, "New dataset folder")->required();
 
   NoiseArgs noise;

@@ -1,0 +1,58 @@
+// The RGB camera beside the depth camera: Lambert shading of the scene's textures under its
+// lights with hard shadows, exposure, sRGB encoding and Gaussian sensor noise.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "sim/raycaster.h"
+#include "sim/scene.h"
+
+namespace floorbench::sim {
+
+// Kinect v1's colour camera: 640x480, f = 525 (Burrus's and the ROS defaults).
+CameraIntrinsics KinectV1RgbIntrinsics();
+
+struct RgbCamera {
+  CameraIntrinsics intrinsics = KinectV1RgbIntrinsics();
+  // The RGB optical centre in the depth camera's frame: on the Kinect it sits about 2.5 cm from
+  // the IR camera, between it and the projector (+x).
+  Eigen::Vector3d offset_in_depth_m{0.025, 0.0, 0.0};
+  Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();  // misalignment about x, y, z
+  double ambient_lux = 50.0;  // uniform ambient irradiance added to the lights'
+  bool shadows = true;        // hard shadows by occlusion rays
+  int supersample = 2;        // n x n rays per pixel, box-filtered
+  double exposure = 0.0;      // linear radiance to [0, 1]; 0: set from the first frame
+  double noise_sigma = 2.0;   // Gaussian sensor noise in 8-bit levels
+  void Check(const std::string& source = "rgb_camera") const;  // throws InputError
+
+  // Rigid transform from RGB camera coordinates to depth camera coordinates.
+  Eigen::Isometry3d DepthFromRgb() const;
+};
+
+// Reads the keys of an "rgb_camera" object (fx, fy, cx, cy, width, height, offset_m [x, y, z],
+// rotation_deg [x, y, z], ambient_lux, shadows, supersample, exposure, noise_sigma); absent keys
+// keep the defaults. Throws InputError naming `source` and the key.
+RgbCamera ReadRgbCamera(const nlohmann::json& j, const std::string& source);
+nlohmann::json RgbCameraJson(const RgbCamera& camera);
+
+// Linear RGB radiance (CV_32FC3, R G B order) of one RGB camera pose; `lights` empty means
+// DefaultLights().
+cv::Mat3f RenderRadiance(const RayCaster& caster, const RgbCamera& camera,
+                         const Eigen::Isometry3d& world_from_rgb, const std::vector<Light>& lights);
+
+// The exposure that maps a frame's bright end (98th percentile of luminance over surfaces) to
+// 0.9, so any scene's light units give a usable image. 1 for an all-dark frame.
+double AutoExposure(const cv::Mat3f& radiance);
+
+// What the camera writes: exposure, sRGB encoding, Gaussian noise, 8-bit; BGR for OpenCV. Same
+// seed, same image.
+cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sigma,
+                    std::uint32_t seed);
+
+}  // namespace floorbench::sim

@@ -1,0 +1,270 @@
+// The RGB camera against closed-form light transport and camera geometry: Lambert under a point
+// light, hard shadows of a floating occluder, texture colours, the camera's offset on the rig,
+// exposure and sensor noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+
+#include "core/analytic_scene.h"
+#include "sim/rgb_camera.h"
+#include "sim/shading.h"
+#include "tests/testing/meshes.h"
+
+namespace floorbench::sim {
+namespace {
+
+using test::Box;
+using test::Quad;
+
+const CameraIntrinsics kK = KinectV1RgbIntrinsics();
+constexpr double kPi = std::numbers::pi;
+
+Mesh Floor(float half = 30.f) {
+  Mesh floor =
+      Quad({-half, 0, -half}, {half, 0, -half}, {half, 0, half}, {-half, 0, half}, Label::kGround);
+  floor.uvs = {{-half, -half}, {half, -half}, {half, half}, {-half, half}};  // 1 m per repeat
+  floor.material = 0;
+  return floor;
+}
+
+Scene GreyFloorScene(float albedo) {
+  Scene scene;
+  Material grey;
+  grey.base_color = {albedo, albedo, albedo, 1.f};
+  scene.materials = {grey};
+  scene.meshes = {Floor()};
+  return scene;
+}
+
+// Where the camera ray through pixel (u, v) meets the floor y = 0, if it does within 20 m.
+std::optional<Eigen::Vector3d> FloorPoint(const Eigen::Isometry3d& world_from_camera, int u,
+                                          int v) {
+  const Eigen::Vector3d o = world_from_camera.translation();
+  const Eigen::Vector3d d = world_from_camera.linear() * kK.Ray(u, v);
+  if (d.y() >= -1e-6) return std::nullopt;
+  const Eigen::Vector3d p = o - o.y() / d.y() * d;
+  if ((p - o).norm() > 20) return std::nullopt;
+  return p;
+}
+
+TEST(RgbCamera, LambertFloorUnderAPointLightMatchesTheClosedForm) {
+  const Scene scene = GreyFloorScene(0.5f);
+  const RayCaster caster(scene);
+  Light bulb;
+  bulb.type = Light::Type::kPoint;
+  bulb.position_in_world = {0.4, 2.5, 2.0};
+  bulb.intensity = 100;
+  const Eigen::Isometry3d pose = CameraPose::FromRig(0.6, 25).WorldFromCamera();
+  const cv::Mat3f radiance = caster.Shade(kK, pose, {bulb}, {});
+  int checked = 0;
+  for (int v = 0; v < kK.height; v += 3) {
+    for (int u = 0; u < kK.width; u += 3) {
+      const auto p = FloorPoint(pose, u, v);
+      if (!p) continue;
+      const Eigen::Vector3d to = bulb.position_in_world - *p;
+      const double cosine = to.y() / to.norm();
+      const double expected = 0.5 / kPi * bulb.intensity * cosine / to.squaredNorm();
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_NEAR(radiance(v, u)[c], expected, 1e-4 * expected + 1e-7) << u << "," << v;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 15000);
+}
+
+// A 0.6 x 0.6 m board floating at y = 0.5 above the floor, under a light travelling along
+// (a, -1, 0): a floor point is in shadow iff |x - 0.5 a| < 0.3 and 1.5 < z < 2.1.
+TEST(RgbCamera, HardShadowOfAFloatingBoardFallsWhereTheLightSays) {
+  Scene scene = GreyFloorScene(0.6f);
+  scene.meshes.push_back(Quad({-0.3f, 0.5f, 1.5f}, {0.3f, 0.5f, 1.5f}, {0.3f, 0.5f, 2.1f},
+                              {-0.3f, 0.5f, 2.1f}, Label::kObstacle));
+  const RayCaster caster(scene);
+  const Eigen::Isometry3d pose = CameraPose::FromRig(1.2, 40).WorldFromCamera();
+  for (double a : {0.0, 0.5}) {
+    Light sun;
+    sun.direction_in_world = Eigen::Vector3d(a, -1, 0).normalized();
+    sun.intensity = 100;
+    ShadeOptions options;
+    options.ambient_lux = 10;
+    const cv::Mat3f radiance = caster.Shade(kK, pose, {sun}, options);
+    const double cosine = 1 / std::sqrt(1 + a * a);
+    const double lit = 0.6 / kPi * (10 + 100 * cosine), dark = 0.6 / kPi * 10;
+    int in_shadow = 0, in_light = 0;
+    for (int v = 0; v < kK.height; v += 2) {
+      for (int u = 0; u < kK.width; u += 2) {
+        const auto p = FloorPoint(pose, u, v);
+        if (!p) continue;
+        // Skip rays that meet the board first, and points within 1 cm of the shadow's edge.
+        const Eigen::Vector3d o = pose.translation(), d = pose.linear() * kK.Ray(u, v);
+        const Eigen::Vector3d q = o + (0.5 - o.y()) / d.y() * d;
+        if (std::abs(q.x()) <= 0.3 && q.z() >= 1.5 && q.z() <= 2.1) continue;
+        const double dx = 0.3 - std::abs(p->x() - 0.5 * a);
+        const double dz = std::min(p->z() - 1.5, 2.1 - p->z());
+        if (std::abs(dx) < 0.01 || std::abs(dz) < 0.01) continue;
+        const bool shadowed = dx > 0 && dz > 0;
+        ASSERT_NEAR(radiance(v, u)[1], shadowed ? dark : lit, 1e-4) << a << ": " << u << "," << v;
+        (shadowed ? in_shadow : in_light)++;
+      }
+    }
+    EXPECT_GT(in_shadow, 1000) << a;
+    EXPECT_GT(in_light, 10000) << a;
+  }
+}
+
+TEST(RgbCamera, TexturedFloorShowsTheTextureColoursAtTheirWorldPositions) {
+  // 64 x 64 texels, four 16-texel squares a side: 25 cm squares with 1 m per repeat.
+  const cv::Vec3b a(40, 40, 200), b(220, 120, 20);  // BGR
+  cv::Mat3b checker(64, 64);
+  for (int r = 0; r < 64; ++r) {
+    for (int c = 0; c < 64; ++c) checker(r, c) = ((r / 16 + c / 16) % 2 == 0) ? a : b;
+  }
+  Scene scene = GreyFloorScene(1.f);
+  scene.textures = {checker};
+  scene.materials[0].texture = 0;
+  const RayCaster caster(scene);
+  Light sun;
+  sun.direction_in_world = {0, -1, 0};
+  sun.intensity = kPi;  // radiance = albedo
+  const Eigen::Isometry3d pose = CameraPose::FromRig(0.8, 30).WorldFromCamera();
+  const cv::Mat3f radiance = caster.Shade(kK, pose, {sun}, {});
+  int checked = 0;
+  for (int v = 0; v < kK.height; v += 3) {
+    for (int u = 0; u < kK.width; u += 3) {
+      const auto p = FloorPoint(pose, u, v);
+      if (!p || (p->head<2>() - pose.translation().head<2>()).norm() > 4) continue;
+      // uv = (x, z) metres; stay 2 texels clear of square edges (bilinear reach is 1).
+      const double s = 4 * (p->x() - std::floor(p->x())), t = 4 * (p->z() - std::floor(p->z()));
+      const double fs = s - std::floor(s), ft = t - std::floor(t);
+      if (fs < 0.13 || fs > 0.87 || ft < 0.13 || ft > 0.87) continue;
+      const bool is_a = (static_cast<int>(s) + static_cast<int>(t)) % 2 == 0;
+      const cv::Vec3b& bgr = is_a ? a : b;
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_NEAR(radiance(v, u)[c], SrgbToLinear(bgr[2 - c] / 255.f), 1e-4) << u << "," << v;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 3000);
+}
+
+TEST(RgbCamera, SitsAtItsOffsetFromTheDepthCamera) {
+  // A thin upright bar 2 m ahead and no floor: only the bar has radiance.
+  Scene scene;
+  scene.meshes = {Box({0.10f, -1.f, 1.9f}, {0.14f, 2.f, 2.0f}, Label::kObstacle)};
+  const RayCaster caster(scene);
+  const Eigen::Isometry3d world_from_depth = CameraPose::FromRig(0.6, 0).WorldFromCamera();
+  RgbCamera camera;
+  camera.supersample = 1;
+  for (const double offset : {0.0, 0.025, 0.1}) {
+    camera.offset_in_depth_m = {offset, 0, 0};
+    const Eigen::Isometry3d world_from_rgb = world_from_depth * camera.DepthFromRgb();
+    const cv::Mat3f radiance = RenderRadiance(caster, camera, world_from_rgb, {});
+    // The bar's silhouette spans its corners' projections in the RGB camera.
+    double lo = 1e9, hi = -1e9;
+    for (const double x : {0.10, 0.14}) {
+      for (const double z : {1.9, 2.0}) {
+        const double u = kK.Project(world_from_rgb.inverse() * Eigen::Vector3d(x, 0.6, z)).x();
+        lo = std::min(lo, u);
+        hi = std::max(hi, u);
+      }
+    }
+    const int row = kK.height / 2;
+    for (int u = 0; u < kK.width; ++u) {
+      const bool lit = radiance(row, u)[0] > 0;
+      if (u < lo - 1 || u > hi + 1) {
+        EXPECT_FALSE(lit) << offset << ": " << u;
+      } else if (u > lo + 1 && u < hi - 1) {
+        EXPECT_TRUE(lit) << offset << ": " << u;
+      }
+    }
+  }
+}
+
+TEST(RgbCamera, SupersamplingAveragesTheFinerGrid) {
+  // A vertical edge through the middle of a pixel column: that column comes out half lit.
+  Scene scene = GreyFloorScene(1.f);
+  const RayCaster caster(scene);
+  RgbCamera camera;
+  camera.ambient_lux = kPi;  // radiance 1 everywhere on the floor
+  camera.supersample = 4;
+  const Eigen::Isometry3d pose = CameraPose::FromRig(0.6, 20).WorldFromCamera();
+  Light off;
+  off.intensity = 0;  // ambient light only
+  const cv::Mat3f radiance = RenderRadiance(caster, camera, pose, {off});
+  ASSERT_EQ(radiance.cols, kK.width);
+  ASSERT_EQ(radiance.rows, kK.height);
+  // The floor's far edge (world z = 30) crosses the middle column at row cy + f t, from
+  // z(t) = h (cos - sin t) / (sin + cos t); the pixel there is covered below the edge only.
+  const double h = 0.6, c = std::cos(kPi / 9), s = std::sin(kPi / 9);
+  const double edge = kK.cy + kK.fy * (h * c - 30 * s) / (h * s + 30 * c);
+  const int row = static_cast<int>(std::floor(edge + 0.5));
+  ASSERT_GT(row, 10);
+  EXPECT_NEAR(radiance(row + 3, 320)[0], 1.0, 1e-4);
+  EXPECT_EQ(radiance(row - 3, 320)[0], 0.f);
+  EXPECT_NEAR(radiance(row, 320)[0], row + 0.5 - edge, 0.13);
+}
+
+TEST(RgbCamera, ExposureEncodesSrgbAndNoiseHasItsSigma) {
+  cv::Mat3f radiance(200, 500);
+  for (int v = 0; v < radiance.rows; ++v) {
+    for (int u = 0; u < radiance.cols; ++u) radiance(v, u) = cv::Vec3f(0.05f, 0.2f, 0.8f);
+  }
+  const cv::Mat3b clean = ExposeRgb(radiance, 1.0, 0.0, 1);
+  EXPECT_EQ(clean(0, 0)[2], std::lround(255 * LinearToSrgb(0.05f)));  // red, in BGR order
+  EXPECT_EQ(clean(0, 0)[1], std::lround(255 * LinearToSrgb(0.2f)));
+  EXPECT_EQ(clean(0, 0)[0], std::lround(255 * LinearToSrgb(0.8f)));
+  EXPECT_EQ(ExposeRgb(radiance, 2.0, 0.0, 1)(0, 0)[0], 255);  // saturates
+  const cv::Mat3b noisy = ExposeRgb(radiance, 1.0, 3.0, 7);
+  const double level = 255 * LinearToSrgb(0.2f);  // before rounding
+  double sum = 0, sum2 = 0;
+  for (int v = 0; v < noisy.rows; ++v) {
+    for (int u = 0; u < noisy.cols; ++u) {
+      const double e = static_cast<double>(noisy(v, u)[1]) - level;
+      sum += e;
+      sum2 += e * e;
+    }
+  }
+  const double n = static_cast<double>(noisy.total());
+  const double sigma = std::sqrt(sum2 / n - (sum / n) * (sum / n));
+  EXPECT_NEAR(sigma, std::sqrt(9.0 + 1.0 / 12), 0.1);  // Gaussian plus 8-bit rounding
+  EXPECT_NEAR(sum / n, 0.0, 0.05);
+  const cv::Mat3b again = ExposeRgb(radiance, 1.0, 3.0, 7);
+  EXPECT_EQ(cv::norm(noisy, again, cv::NORM_L1), 0.0);
+  EXPECT_GT(cv::norm(noisy, ExposeRgb(radiance, 1.0, 3.0, 8), cv::NORM_L1), 0.0);
+}
+
+TEST(RgbCamera, AutoExposurePutsTheBrightEndAtNinetyPercent) {
+  cv::Mat3f radiance(100, 100, cv::Vec3f(0, 0, 0));  // no surface: ignored
+  for (int i = 0; i < 5000; ++i) {
+    const float y = 0.01f * static_cast<float>(i % 100 + 1);  // luminance 0.01 .. 1.00
+    radiance(i / 100, i % 100) = cv::Vec3f(y, y, y);
+  }
+  EXPECT_NEAR(AutoExposure(radiance), 0.9 / 0.98, 0.9 / 0.98 * 0.011);
+  EXPECT_EQ(AutoExposure(cv::Mat3f(10, 10, cv::Vec3f(0, 0, 0))), 1.0);
+}
+
+TEST(RgbCamera, ReadsItsJsonAndRejectsBadFields) {
+  const RgbCamera c =
+      ReadRgbCamera(nlohmann::json::parse(R"({"fx": 500, "width": 320, "height": 240, "cx": 159.5,
+                                "offset_m": [0.02, 0, 0.001], "supersample": 1,
+                                "shadows": false, "noise_sigma": 0})"),
+                    "rig.json");
+  EXPECT_EQ(c.intrinsics.fx, 500);
+  EXPECT_EQ(c.intrinsics.fy, 525);  // default kept
+  EXPECT_EQ(c.intrinsics.width, 320);
+  EXPECT_TRUE(c.offset_in_depth_m.isApprox(Eigen::Vector3d(0.02, 0, 0.001)));
+  EXPECT_FALSE(c.shadows);
+  EXPECT_EQ(ReadRgbCamera(RgbCameraJson(c), "again").intrinsics.cx, 159.5);
+  for (const char* bad :
+       {R"({"fx": -1})", R"({"width": 10.5})", R"({"offset_m": [1, 2]})", R"({"supersample": 0})",
+        R"({"shadows": 1})", R"({"noise_sigma": "2"})", R"([1, 2])"}) {
+    EXPECT_THROW(ReadRgbCamera(nlohmann::json::parse(bad), "rig.json"), InputError) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace floorbench::sim

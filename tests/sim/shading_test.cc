@@ -1,0 +1,121 @@
+// Shading's pieces against their closed forms: sRGB, texture lookup, light falloff.
+#include "sim/shading.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace floorbench::sim {
+namespace {
+
+TEST(Shading, SrgbTransferMatchesTheStandard) {
+  EXPECT_FLOAT_EQ(SrgbToLinear(0.f), 0.f);
+  EXPECT_FLOAT_EQ(SrgbToLinear(1.f), 1.f);
+  EXPECT_NEAR(SrgbToLinear(0.5f), 0.21404f, 1e-5);         // IEC 61966-2-1
+  EXPECT_NEAR(SrgbToLinear(0.04f), 0.04f / 12.92f, 1e-7);  // the linear toe
+  for (float x = 0.f; x <= 1.f; x += 0.01f) EXPECT_NEAR(LinearToSrgb(SrgbToLinear(x)), x, 1e-5);
+}
+
+cv::Mat3b TwoByTwo() {
+  cv::Mat3b t(2, 2);
+  t(0, 0) = {0, 0, 255};  // red (BGR)
+  t(0, 1) = {0, 255, 0};  // green
+  t(1, 0) = {255, 0, 0};  // blue
+  t(1, 1) = {128, 128, 128};
+  return t;
+}
+
+TEST(Shading, TextureTexelCentresGiveTheirLinearColour) {
+  const cv::Mat3b t = TwoByTwo();
+  const Eigen::Vector3f grey = Eigen::Vector3f::Constant(SrgbToLinear(128.f / 255.f));
+  EXPECT_TRUE(SampleTexture(t, {0.25f, 0.25f}).isApprox(Eigen::Vector3f(1, 0, 0)));
+  EXPECT_TRUE(SampleTexture(t, {0.75f, 0.25f}).isApprox(Eigen::Vector3f(0, 1, 0)));
+  EXPECT_TRUE(SampleTexture(t, {0.25f, 0.75f}).isApprox(Eigen::Vector3f(0, 0, 1)));
+  EXPECT_TRUE(SampleTexture(t, {0.75f, 0.75f}).isApprox(grey));
+}
+
+TEST(Shading, TextureRepeatsAndInterpolatesInLinearLight) {
+  const cv::Mat3b t = TwoByTwo();
+  for (const Eigen::Vector2f& shift :
+       {Eigen::Vector2f(1, 0), Eigen::Vector2f(-3, 2), Eigen::Vector2f(1000, -1000)}) {
+    EXPECT_TRUE(SampleTexture(t, Eigen::Vector2f(0.25f, 0.75f) + shift)
+                    .isApprox(Eigen::Vector3f(0, 0, 1), 1e-4f))
+        << shift.transpose();
+  }
+  // Halfway between red and green, and across the wrap from green back to red.
+  EXPECT_TRUE(SampleTexture(t, {0.5f, 0.25f}).isApprox(Eigen::Vector3f(0.5f, 0.5f, 0)));
+  EXPECT_TRUE(SampleTexture(t, {1.0f, 0.25f}).isApprox(Eigen::Vector3f(0.5f, 0.5f, 0)));
+}
+
+TEST(Shading, AlbedoIsTheBaseColourTimesTheTextureAtTheBarycentre) {
+  Scene scene;
+  scene.textures = {TwoByTwo()};
+  Material material;
+  material.base_color = {0.5f, 1.f, 1.f, 1.f};
+  material.texture = 0;
+  scene.materials = {material};
+  Mesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
+  mesh.uvs = {{0.25f, 0.25f}, {0.75f, 0.25f}, {0.25f, 0.75f}};
+  mesh.triangles = {{0, 1, 2}};
+  mesh.material = 0;
+  EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 0, 0).isApprox(Eigen::Vector3f(0.5f, 0, 0)));
+  EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 1, 0).isApprox(Eigen::Vector3f(0, 1, 0)));
+  EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 0, 1).isApprox(Eigen::Vector3f(0, 0, 1)));
+  mesh.material = -1;  // glTF's default material
+  EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 0.2f, 0.2f).isApprox(Eigen::Vector3f::Constant(0.8f)));
+}
+
+TEST(Shading, PointLightFallsOffWithTheSquareOfDistance) {
+  Light light;
+  light.type = Light::Type::kPoint;
+  light.position_in_world = {1, 3, -2};
+  light.intensity = 50;
+  light.color = {1, 0.5, 0.25};
+  const Eigen::Vector3d p(1, 0, 2);
+  const LightSample s = SampleLight(light, p);
+  EXPECT_NEAR(s.distance_m, 5.0, 1e-12);
+  EXPECT_TRUE(s.to_light.isApprox(Eigen::Vector3d(0, 0.6, -0.8)));
+  EXPECT_TRUE(s.irradiance.isApprox(Eigen::Vector3d(2, 1, 0.5)));  // 50 / 25 per unit colour
+  light.range_m = 5.0;  // KHR_lights_punctual's window reaches 0 at the range
+  EXPECT_NEAR(SampleLight(light, p).irradiance.norm(), 0.0, 1e-12);
+  light.range_m = 10.0;
+  EXPECT_NEAR(SampleLight(light, p).irradiance.x(), 2.0 * (1 - std::pow(0.5, 4)), 1e-12);
+}
+
+TEST(Shading, SpotConeIsFullInsideAndDarkOutside) {
+  Light spot;
+  spot.type = Light::Type::kSpot;
+  spot.position_in_world = {0, 2, 0};
+  spot.direction_in_world = {0, -1, 0};
+  spot.intensity = 4;
+  spot.inner_cone_rad = 0.2;
+  spot.outer_cone_rad = 0.4;
+  EXPECT_NEAR(SampleLight(spot, {0, 0, 0}).irradiance.x(), 1.0, 1e-12);  // on axis: 4 / 2^2
+  const double inside = 2 * std::tan(0.15), outside = 2 * std::tan(0.45);
+  EXPECT_NEAR(SampleLight(spot, {inside, 0, 0}).irradiance.x(), 4 / (4 + inside * inside), 1e-12);
+  EXPECT_EQ(SampleLight(spot, {outside, 0, 0}).irradiance.x(), 0.0);
+  const double between = SampleLight(spot, {2 * std::tan(0.3), 0, 0}).irradiance.x();
+  EXPECT_GT(between, 0.0);
+  EXPECT_LT(between, 4 / (4 + std::pow(2 * std::tan(0.3), 2)));
+}
+
+TEST(Shading, DirectionalLightIsTheSameEverywhere) {
+  Light sun;
+  sun.direction_in_world = Eigen::Vector3d(1, -1, 0).normalized();
+  sun.intensity = 100;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(50, -3, 7)}) {
+    const LightSample s = SampleLight(sun, p);
+    EXPECT_TRUE(std::isinf(s.distance_m));
+    EXPECT_TRUE(s.to_light.isApprox(Eigen::Vector3d(-1, 1, 0).normalized()));
+    EXPECT_TRUE(s.irradiance.isApprox(Eigen::Vector3d::Constant(100)));
+  }
+  for (const Light& light : DefaultLights()) {
+    EXPECT_EQ(light.type, Light::Type::kDirectional);
+    EXPECT_LT(light.direction_in_world.y(), 0.0) << light.name;  // from above
+  }
+}
+
+}  // namespace
+}  // namespace floorbench::sim
