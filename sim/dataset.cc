@@ -36,7 +36,9 @@ Json SensorJson(const DepthSensorModel& m) {
           {"lateral_jitter_px", m.lateral_jitter_px},
           {"speckle_dropout", m.speckle_dropout},
           {"max_incidence_deg", m.max_incidence_deg},
-          {"projector_shadows", m.projector_shadows}};
+          {"projector_shadows", m.projector_shadows},
+          {"validity_window_px", m.validity_window_px},
+          {"validity_fraction", m.validity_fraction}};
 }
 
 Json MatrixJson(const Eigen::Isometry3d& transform) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <numbers>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 namespace floorbench::sim {
@@ -27,6 +28,7 @@ DepthSensorModel DepthSensorModel::None() {
   model.disparity_subpixel = 0.0;
   model.max_incidence_deg = 90.0;
   model.projector_shadows = false;
+  model.validity_window_px = 0;
   return model;
 }
 
@@ -45,6 +47,11 @@ void DepthSensorModel::Check() const {
   if (!(lateral_jitter_px >= 0) || lateral_jitter_px > 10) fail("lateral_jitter_px in [0, 10]");
   if (!(speckle_dropout >= 0 && speckle_dropout <= 1)) fail("speckle_dropout in [0, 1]");
   if (!(max_incidence_deg > 0 && max_incidence_deg <= 90)) fail("max_incidence_deg in (0, 90]");
+  if (validity_window_px < 0 || validity_window_px > 31 ||
+      (validity_window_px > 0 && validity_window_px % 2 == 0)) {
+    fail("validity_window_px must be 0 or odd, up to 31");
+  }
+  if (!(validity_fraction >= 0 && validity_fraction < 1)) fail("validity_fraction in [0, 1)");
 }
 
 CastOptions DepthSensorModel::Cast() const {
@@ -83,12 +90,40 @@ DepthSensorModel ReadSensorModel(const std::string& name_or_path) {
   number("lateral_jitter_px", &model.lateral_jitter_px);
   number("speckle_dropout", &model.speckle_dropout);
   number("max_incidence_deg", &model.max_incidence_deg);
+  double window = model.validity_window_px;
+  number("validity_window_px", &window);
+  if (window != std::floor(window) || !(std::abs(window) < 1000)) {
+    throw InputError(path + ": 'validity_window_px' must be a whole number");
+  }
+  model.validity_window_px = static_cast<int>(window);
+  number("validity_fraction", &model.validity_fraction);
   if (!fs["projector_shadows"].empty()) {
     model.projector_shadows = static_cast<int>(fs["projector_shadows"]) != 0;
   }
   model.Check();
   return model;
 }
+
+namespace {
+
+// Windows at the border count only the pixels inside the image.
+void ApplyValidityWindow(const DepthSensorModel& model, DepthImage* depth) {
+  const cv::Size window(model.validity_window_px, model.validity_window_px);
+  const cv::Mat has_reading = *depth > 0.f;
+  cv::Mat1f valid, inside;
+  has_reading.convertTo(valid, CV_32F, 1.0 / 255);
+  cv::boxFilter(valid, valid, CV_32F, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(cv::Mat1f(depth->size(), 1.f), inside, CV_32F, window, cv::Point(-1, -1), false,
+                cv::BORDER_CONSTANT);
+  const float fraction = static_cast<float>(model.validity_fraction);
+  for (int v = 0; v < depth->rows; ++v) {
+    for (int u = 0; u < depth->cols; ++u) {
+      if (valid(v, u) <= fraction * inside(v, u) + 1e-4f) (*depth)(v, u) = 0.f;
+    }
+  }
+}
+
+}  // namespace
 
 DepthImage ApplySensorModel(const CastResult& exact, const DepthSensorModel& model,
                             const CameraIntrinsics& k, std::uint32_t seed) {
@@ -122,6 +157,7 @@ DepthImage ApplySensorModel(const CastResult& exact, const DepthSensorModel& mod
       if (d > 0) out(v, u) = static_cast<float>(fb / d);
     }
   }
+  if (model.validity_window_px > 0) ApplyValidityWindow(model, &out);
   return out;
 }
 

@@ -25,6 +25,10 @@ struct DepthSensorModel {
   double speckle_dropout = 0.0;     // probability that a valid pixel returns nothing
   double max_incidence_deg = 85.0;  // grazing surfaces beyond this angle return nothing
   bool projector_shadows = true;
+  // The dot-pattern correlation window (Blensor, render_kinect): a pixel keeps its reading only
+  // if more than validity_fraction of the window around it has one; 0 disables.
+  int validity_window_px = 9;
+  double validity_fraction = 2.0 / 3.0;
 
   static DepthSensorModel Kinect();      // default mode: 0.5-4.5 m
   static DepthSensorModel KinectNear();  // near mode: 0.4-3.0 m

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 namespace floorbench::sim {
 namespace {
@@ -71,12 +72,41 @@ TEST(SensorModel, RangeGrazingDropoutAndDeterminism) {
   grazing.cos_incidence.setTo(std::cos(88 * M_PI / 180));
   EXPECT_EQ(cv::countNonZero(ApplySensorModel(grazing, model, kK, 1)), 0);
   model.speckle_dropout = 0.25;
+  model.validity_window_px = 0;  // the window would thin the survivors further
   const DepthImage a = ApplySensorModel(Wall(2.0), model, kK, 9);
   const DepthImage b = ApplySensorModel(Wall(2.0), model, kK, 9);
   const DepthImage c = ApplySensorModel(Wall(2.0), model, kK, 10);
   EXPECT_EQ(cv::countNonZero(a != b), 0);
   EXPECT_GT(cv::countNonZero(a != c), 1000);
   EXPECT_NEAR(cv::countNonZero(a) / double(kK.width * kK.height), 0.75, 0.01);
+}
+
+// The 9 x 9 window keeps a pixel when more than 54 of its 81 neighbours read: with whole columns
+// missing, when at least 7 of its 9 columns read. A hole grows by 2 px a side; a stripe keeps
+// the columns with 7 reading columns around them.
+TEST(SensorModel, ValidityWindowGrowsHolesAndErasesThinStructures) {
+  DepthSensorModel model = DepthSensorModel::None();
+  model.validity_window_px = 9;
+  CastResult hole = Wall(2.0);
+  hole.depth.colRange(300, 310).setTo(0.f);
+  const DepthImage grown = ApplySensorModel(hole, model, kK, 1);
+  for (int u = 290; u < 320; ++u) {
+    EXPECT_EQ(grown(240, u) == 0.f, u >= 298 && u <= 311) << u;
+    EXPECT_EQ(grown(0, u) == 0.f, u >= 298 && u <= 311) << u;  // border rows alike
+  }
+  for (const auto& [width, first_kept, last_kept] :
+       {std::tuple{5, 1, 0}, std::tuple{7, 2, 4}, std::tuple{11, 2, 8}}) {
+    CastResult stripe = Wall(2.0);
+    stripe.depth.setTo(0.f);
+    stripe.depth.colRange(100, 100 + width).setTo(2.f);
+    const DepthImage kept = ApplySensorModel(stripe, model, kK, 1);
+    for (int j = 0; j < width; ++j) {
+      EXPECT_EQ(kept(240, 100 + j) > 0.f, j >= first_kept && j <= last_kept)
+          << width << " px stripe, column " << j;
+    }
+  }
+  model.validity_window_px = 8;
+  EXPECT_THROW(model.Check(), InputError);
 }
 
 TEST(SensorModel, NoneIsExact) {
