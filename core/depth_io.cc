@@ -168,22 +168,22 @@ bool IsTumFolder(const std::string& folder) {
   return fs::is_regular_file(fs::path(folder) / "depth.txt");
 }
 
-namespace {
-
-// TUM RGB-D's depth.txt: "timestamp filename" lines, '#' comments, names relative to the folder.
-std::vector<std::string> ReadTumList(const std::string& folder) {
-  const fs::path list = fs::path(folder) / "depth.txt";
+// TUM RGB-D's lists: "timestamp filename" lines, '#' comments, names relative to the folder.
+std::vector<TimedFrame> ReadTumList(const std::string& folder, const std::string& list_name) {
+  const fs::path list = fs::path(folder) / list_name;
   std::ifstream in(list);
+  if (!in) throw InputError(list.string() + ": cannot be read");
   const fs::path root = fs::weakly_canonical(folder);
-  std::vector<std::string> frames;
+  std::vector<TimedFrame> frames;
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
     if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
-    std::string stamp, name;
-    if (!(fields >> stamp >> name)) {
+    std::string name;
+    double stamp = 0;
+    if (!(fields >> stamp >> name) || !std::isfinite(stamp)) {
       throw InputError(list.string() + ": line " + std::to_string(number) +
                        " is not 'timestamp filename'");
     }
@@ -193,16 +193,53 @@ std::vector<std::string> ReadTumList(const std::string& folder) {
       throw InputError(list.string() + ": line " + std::to_string(number) + " names '" + name +
                        "' outside the folder");
     }
-    frames.push_back(file.string());
+    frames.push_back({stamp, file.string()});
   }
   return frames;
 }
 
-}  // namespace
+std::vector<FramePair> AssociateTumFrames(const std::string& folder, double max_difference_s) {
+  const std::vector<TimedFrame> depth = ReadTumList(folder, "depth.txt");
+  std::vector<TimedFrame> rgb = ReadTumList(folder, "rgb.txt");
+  std::stable_sort(rgb.begin(), rgb.end(),
+                   [](const TimedFrame& a, const TimedFrame& b) { return a.stamp_s < b.stamp_s; });
+  struct Candidate {
+    double difference;
+    std::size_t d, r;
+  };
+  std::vector<Candidate> candidates;
+  for (std::size_t d = 0; d < depth.size(); ++d) {
+    const double t = depth[d].stamp_s;
+    auto it = std::lower_bound(rgb.begin(), rgb.end(), t - max_difference_s,
+                               [](const TimedFrame& f, double s) { return f.stamp_s < s; });
+    for (; it != rgb.end() && it->stamp_s < t + max_difference_s; ++it) {
+      candidates.push_back(
+          {std::abs(it->stamp_s - t), d, static_cast<std::size_t>(it - rgb.begin())});
+    }
+  }
+  std::stable_sort(
+      candidates.begin(), candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.difference < b.difference; });
+  std::vector<bool> depth_used(depth.size()), rgb_used(rgb.size());
+  std::vector<std::pair<std::size_t, std::size_t>> chosen;
+  for (const Candidate& c : candidates) {
+    if (depth_used[c.d] || rgb_used[c.r]) continue;
+    depth_used[c.d] = rgb_used[c.r] = true;
+    chosen.emplace_back(c.d, c.r);
+  }
+  std::sort(chosen.begin(), chosen.end());
+  std::vector<FramePair> pairs;
+  for (const auto& [d, r] : chosen) pairs.push_back({depth[d], rgb[r]});
+  return pairs;
+}
 
 std::vector<std::string> ListDepthFrames(const std::string& folder) {
   if (!fs::is_directory(folder)) throw InputError(folder + ": not a folder");
-  if (IsTumFolder(folder)) return ReadTumList(folder);
+  if (IsTumFolder(folder)) {
+    std::vector<std::string> frames;
+    for (TimedFrame& f : ReadTumList(folder, "depth.txt")) frames.push_back(std::move(f.path));
+    return frames;
+  }
   std::vector<std::string> frames;
   for (const auto& entry : fs::directory_iterator(folder)) {
     const std::string ext = Lower(entry.path().extension().string());

@@ -49,4 +49,20 @@ std::vector<std::string> ListDepthFrames(const std::string& folder);
 // A TUM RGB-D style folder: it has a depth.txt (its PNGs then count 5000 per metre).
 bool IsTumFolder(const std::string& folder);
 
+// A timestamped frame of a TUM RGB-D list (depth.txt, rgb.txt).
+struct TimedFrame {
+  double stamp_s = 0;
+  std::string path;
+};
+// Reads FOLDER/list_name; names must stay inside the folder. Throws InputError.
+std::vector<TimedFrame> ReadTumList(const std::string& folder, const std::string& list_name);
+
+struct FramePair {
+  TimedFrame depth, rgb;
+};
+// Pairs each depth frame with an RGB frame as TUM's associate.py does: candidate pairs closer
+// than max_difference_s, taken greedily from the closest, each frame used once; in depth order.
+std::vector<FramePair> AssociateTumFrames(const std::string& folder,
+                                          double max_difference_s = 0.02);
+
 }  // namespace floorbench

@@ -214,6 +214,29 @@ TEST_F(DepthIo, ListDepthFramesSortsAndFilters) {
   ExpectInputError([&] { ListDepthFrames(Path("nowhere")); }, Path("nowhere"));
 }
 
+// As TUM's associate.py: closest pairs first, each frame once, within 20 ms.
+TEST_F(DepthIo, AssociateTumFramesPairsNearestStampsOnce) {
+  WriteText("depth.txt",
+            "# depth maps\n1.000 depth/1.png\n1.033 depth/2.png\n1.066 depth/3.png\n"
+            "2.000 depth/4.png\n");
+  // 1.010 is nearest to 1.000 (10 ms); 1.040 to 1.033 (7 ms); 1.045 would also suit 1.033 but
+  // that is taken, and it is 21 ms from 1.066, so 1.066 gets 1.070; 2.000 has nothing close.
+  WriteText("rgb.txt", "1.045 rgb/c.png\n1.010 rgb/a.png\n1.040 rgb/b.png\n1.070 rgb/d.png\n");
+  const std::vector<FramePair> pairs = AssociateTumFrames(dir_.string());
+  ASSERT_EQ(pairs.size(), 3u);
+  EXPECT_EQ(pairs[0].depth.path, Path("depth/1.png"));
+  EXPECT_EQ(pairs[0].rgb.path, Path("rgb/a.png"));
+  EXPECT_EQ(pairs[1].rgb.path, Path("rgb/b.png"));
+  EXPECT_EQ(pairs[2].depth.path, Path("depth/3.png"));
+  EXPECT_EQ(pairs[2].rgb.path, Path("rgb/d.png"));
+  EXPECT_DOUBLE_EQ(pairs[2].rgb.stamp_s, 1.070);
+  EXPECT_EQ(AssociateTumFrames(dir_.string(), 0.001).size(), 0u);
+  WriteText("rgb.txt", "1.0\n");
+  ExpectInputError([&] { AssociateTumFrames(dir_.string()); }, "rgb.txt");
+  fs::remove(Path("rgb.txt"));
+  ExpectInputError([&] { AssociateTumFrames(dir_.string()); }, "rgb.txt");
+}
+
 TEST_F(DepthIo, WriteImageAtomicLeavesOnlyTheTarget) {
   const cv::Mat1w image(6, 7, std::uint16_t{1234});
   WriteImageAtomic(image, Path("out.png"));
