@@ -43,8 +43,9 @@ void Rig::Check(const std::string& source) const {
   rgb.Check(source + ": rgb_camera");
 }
 
-Rig ReadRig(const std::string& path) {
-  const Json j = ReadJson(path);
+Rig ReadRig(const std::string& path) { return RigFromJson(ReadJson(path), path); }
+
+Rig RigFromJson(const Json& j, const std::string& path) {
   if (!j.is_object()) throw InputError(path + ": a rig is a JSON object");
   Rig rig;
   rig.height_m = Number(j, "height_m", rig.height_m, path);
@@ -83,7 +84,10 @@ std::vector<RobotPose> DriveWaypoints(const std::vector<Eigen::Vector2d>& waypoi
 }
 
 Trajectory ReadTrajectory(const std::string& path) {
-  const Json j = ReadJson(path);
+  return TrajectoryFromJson(ReadJson(path), path);
+}
+
+Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
   if (!j.is_object() || !j.contains("type") || !j["type"].is_string()) {
     throw InputError(path + ": a trajectory needs \"type\": \"static\" or \"waypoints\"");
   }

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,7 @@ struct Rig {
 };
 // JSON: height_m, pitch_deg, roll_deg, yaw_offset_deg and an optional "rgb_camera" object.
 Rig ReadRig(const std::string& path);
+Rig RigFromJson(const nlohmann::json& j, const std::string& source);  // the same, parsed
 
 // The robot on the floor: position (x, z) and heading (yaw; 0 faces world +z).
 struct RobotPose {
@@ -54,6 +56,7 @@ struct Trajectory {
   Disturbance disturbance;
 };
 Trajectory ReadTrajectory(const std::string& path);  // throws InputError
+Trajectory TrajectoryFromJson(const nlohmann::json& j, const std::string& source);
 
 // The robot drives the polyline at constant speed, facing along each segment.
 std::vector<RobotPose> DriveWaypoints(const std::vector<Eigen::Vector2d>& waypoints,

@@ -1,3 +1,7 @@
 floorbench_add_test(tools cli SOURCES cli_test.cc DEPS floorbench_core nlohmann_json::nlohmann_json)
 target_compile_definitions(test_tools_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
 add_dependencies(test_tools_cli floorbench)
+floorbench_add_test(tools scenegen_cli SOURCES scenegen_cli_test.cc
+  DEPS floorbench_sim nlohmann_json::nlohmann_json)
+target_compile_definitions(test_tools_scenegen_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
+add_dependencies(test_tools_scenegen_cli floorbench)

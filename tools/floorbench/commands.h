@@ -35,6 +35,13 @@ struct NoiseArgs {
 };
 int RunNoiseProfile(const NoiseArgs& args);
 
+struct ScenegenArgs {
+  std::string preset, spec, out, write_spec;
+  unsigned seed = 1;
+  bool list = false;
+};
+int RunScenegen(const ScenegenArgs& args);
+
 struct DemoArgs {
   std::string out = "demo_out";
   int repeats = 20;

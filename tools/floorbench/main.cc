@@ -64,6 +64,18 @@ int main(int argc, char** argv) {
   noise_cmd->add_option("--out", noise.out, "CSV to write (z, simulated and Nguyen sigma)");
   noise_cmd->add_option("--seed", noise.seed, "Noise seed")->capture_default_str();
 
+  ScenegenArgs scenegen;
+  CLI::App* scenegen_cmd = app.add_subcommand(
+      "scenegen", "Generate a labelled indoor glTF scene (.glb) from a preset or a JSON spec");
+  scenegen_cmd->add_flag("--list", scenegen.list, "List the presets and exit");
+  scenegen_cmd->add_option("--preset", scenegen.preset, "Preset name (see --list)");
+  scenegen_cmd->add_option("--spec", scenegen.spec, "Scene spec JSON (docs/scenegen.md)");
+  scenegen_cmd->add_option("--seed", scenegen.seed, "Seed of textures and scattered objects")
+      ->capture_default_str();
+  scenegen_cmd->add_option("--out", scenegen.out, "Scene to write (.glb)");
+  scenegen_cmd->add_option("--write-spec", scenegen.write_spec,
+                           "Also write the full spec (every default filled in) as JSON");
+
   SegmentArgs segment;
   CLI::App* segment_cmd = app.add_subcommand("segment",
                                              "Label a depth frame (or a folder of them) as ground, "
@@ -105,6 +117,7 @@ int main(int argc, char** argv) {
     if (*render_cmd) return RunRender(render);
     if (*noise_cmd) return RunNoiseProfile(noise);
     if (*segment_cmd) return RunSegment(segment);
+    if (*scenegen_cmd) return RunScenegen(scenegen);
   } catch (const floorbench::InputError& e) {
     std::fprintf(stderr, "floorbench: error: %s\n", e.what());
     return 2;
