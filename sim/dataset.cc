@@ -49,14 +49,21 @@ Json MatrixJson(const Eigen::Isometry3d& transform) {
   return matrix;
 }
 
-Json FrameJson(int i, const FramePose& f, double floor_y, const RenderJob& job) {
+Json RigJson(const Rig& rig) {
+  return {{"height_m", rig.height_m},
+          {"pitch_deg", rig.pitch_deg},
+          {"roll_deg", rig.roll_deg},
+          {"yaw_offset_deg", rig.yaw_offset_deg}};
+}
+
+Json FrameJson(int i, int shot, const FramePose& f, const Shot& s, const RenderJob& job) {
   const Eigen::Isometry3d world_from_camera = f.camera.WorldFromCamera();
-  const CameraIntrinsics& k = job.depth_intrinsics;
   // The floor in the camera frame: n . p = -h, n the world's up seen from the camera.
-  const double h = world_from_camera.translation().y() - floor_y;
-  const GroundPlane plane = GroundPlane::FromPose(h, f.pitch_deg, f.roll_deg, k);
+  const double h = world_from_camera.translation().y() - s.scene->floor_y;
+  const GroundPlane plane = GroundPlane::FromPose(h, f.pitch_deg, f.roll_deg, job.depth_intrinsics);
   Json frame = {
       {"index", i},
+      {"shot", shot},
       {"robot", {{"x_m", f.robot.x_m}, {"z_m", f.robot.z_m}, {"yaw_deg", f.robot.yaw_deg}}},
       {"pitch_deg", f.pitch_deg},
       {"roll_deg", f.roll_deg},
@@ -66,77 +73,106 @@ Json FrameJson(int i, const FramePose& f, double floor_y, const RenderJob& job) 
         {"height_m", h},
         {"inverse_depth", {plane.alpha, plane.beta, plane.gamma}}}}};
   if (job.render_rgb) {
-    frame["world_from_rgb"] = MatrixJson(world_from_camera * job.rig.rgb.DepthFromRgb());
+    frame["world_from_rgb"] = MatrixJson(world_from_camera * s.rig.rgb.DepthFromRgb());
   }
   return frame;
 }
 
-// Colour frame i; the first frame fixes an automatic exposure for the whole sequence.
-void WriteRgbFrame(const RayCaster& caster, const Scene& scene, const RenderJob& job,
-                   const FramePose& f, int i, const std::string& path, double* exposure) {
-  const RgbCamera& camera = job.rig.rgb;
+// Colour frame i; a shot's first frame fixes its automatic exposure for the rest of the shot.
+void WriteRgbFrame(const RayCaster& caster, const Shot& s, const RenderJob& job, const FramePose& f,
+                   int i, const std::string& path, double* exposure) {
+  const RgbCamera& camera = s.rig.rgb;
   const Eigen::Isometry3d world_from_rgb = f.camera.WorldFromCamera() * camera.DepthFromRgb();
-  const cv::Mat3f radiance = RenderRadiance(caster, camera, world_from_rgb, scene.lights);
+  const cv::Mat3f radiance = RenderRadiance(caster, camera, world_from_rgb, s.scene->lights);
   if (*exposure == 0) *exposure = camera.exposure > 0 ? camera.exposure : AutoExposure(radiance);
   WriteImageAtomic(
       ExposeRgb(radiance, *exposure, camera.noise_sigma, (job.seed * 1000003u + i) ^ 0x5bd1e995u),
       path);
 }
 
+Json ShotJson(const Shot& s, int first_frame, int frames, double exposure, bool rgb) {
+  Json shot = {{"scene", s.scene_path},
+               {"floor_y", s.scene->floor_y},
+               {"rig", RigJson(s.rig)},
+               {"first_frame", first_frame},
+               {"frames", frames}};
+  if (rgb) {
+    Json camera = RgbCameraJson(s.rig.rgb);
+    camera["exposure_used"] = exposure;
+    camera["depth_from_rgb"] = MatrixJson(s.rig.rgb.DepthFromRgb());
+    camera["lights"] = s.scene->lights.empty() ? "default" : "scene";
+    shot["rgb_camera"] = camera;
+  }
+  return shot;
+}
+
+// Every shot's poses, before anything is written; the rig's height counts from the floor.
+std::vector<std::vector<FramePose>> PlanShots(const std::vector<Shot>& shots) {
+  std::vector<std::vector<FramePose>> planned;
+  for (const Shot& s : shots) {
+    if (s.scene == nullptr) throw std::invalid_argument("RenderSequence: a shot without a scene");
+    s.rig.Check(s.scene_path.empty() ? "rig" : s.scene_path + ": rig");
+    std::vector<FramePose> poses = PlanFrames(s.rig, s.trajectory, s.frames);
+    for (FramePose& f : poses) f.camera.height_m += s.scene->floor_y;
+    planned.push_back(std::move(poses));
+  }
+  return planned;
+}
+
 }  // namespace
 
-int RenderSequence(const Scene& scene, const RenderJob& job, const std::string& folder,
+int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const std::string& folder,
                    const std::function<void(int, int)>& progress) {
   job.depth_intrinsics.Check("depth intrinsics");
   job.sensor.Check();
+  if (shots.empty()) throw std::invalid_argument("RenderSequence: no shots");
   ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // OpenCV writes EXR only when asked to
-  const std::vector<FramePose> poses = PlanFrames(job.rig, job.trajectory, job.frames);
-  const RayCaster caster(scene);
+  const std::vector<std::vector<FramePose>> planned = PlanShots(shots);
+  int total = 0;
+  for (const auto& poses : planned) total += static_cast<int>(poses.size());
   namespace fs = std::filesystem;
   for (const char* sub : {"depth", "depth_gt", "labels"})
     fs::create_directories(fs::path(folder) / sub);
   if (job.render_rgb) fs::create_directories(fs::path(folder) / "rgb");
-  double exposure = 0;
-  Json frames = Json::array();
-  const int total = static_cast<int>(poses.size());
-  for (int i = 0; i < total; ++i) {
-    const FramePose& f = poses[i];
-    const CastResult exact =
-        caster.Cast(job.depth_intrinsics, f.camera.WorldFromCamera(), job.sensor.Cast());
-    // One seed per frame, derived from the job's: frames can be re-rendered alone.
-    const DepthImage sensed =
-        ApplySensorModel(exact, job.sensor, job.depth_intrinsics, job.seed * 1000003u + i);
-    WriteDepthPng(sensed, (fs::path(folder) / "depth" / FrameName(i, "png")).string());
-    WriteImageAtomic(exact.depth, (fs::path(folder) / "depth_gt" / FrameName(i, "exr")).string());
-    WriteImageAtomic(exact.labels, (fs::path(folder) / "labels" / FrameName(i, "png")).string());
-    if (job.render_rgb) {
-      WriteRgbFrame(caster, scene, job, f, i,
-                    (fs::path(folder) / "rgb" / FrameName(i, "png")).string(), &exposure);
+  Json frames = Json::array(), shot_list = Json::array();
+  int i = 0;
+  for (std::size_t k = 0; k < shots.size(); ++k) {
+    const Shot& s = shots[k];
+    const RayCaster caster(*s.scene);
+    double exposure = 0;
+    const int first = i;
+    for (const FramePose& f : planned[k]) {
+      const CastResult exact =
+          caster.Cast(job.depth_intrinsics, f.camera.WorldFromCamera(), job.sensor.Cast());
+      // One seed per frame, derived from the job's: frames can be re-rendered alone.
+      const DepthImage sensed =
+          ApplySensorModel(exact, job.sensor, job.depth_intrinsics, job.seed * 1000003u + i);
+      WriteDepthPng(sensed, (fs::path(folder) / "depth" / FrameName(i, "png")).string());
+      WriteImageAtomic(exact.depth, (fs::path(folder) / "depth_gt" / FrameName(i, "exr")).string());
+      WriteImageAtomic(exact.labels, (fs::path(folder) / "labels" / FrameName(i, "png")).string());
+      if (job.render_rgb) {
+        WriteRgbFrame(caster, s, job, f, i,
+                      (fs::path(folder) / "rgb" / FrameName(i, "png")).string(), &exposure);
+      }
+      frames.push_back(FrameJson(i, static_cast<int>(k), f, s, job));
+      ++i;
+      if (progress) progress(i, total);
     }
-    frames.push_back(FrameJson(i, f, scene.floor_y, job));
-    if (progress) progress(i + 1, total);
+    shot_list.push_back(ShotJson(s, first, i - first, exposure, job.render_rgb));
   }
+  // Shot 0's scene, rig and camera at the top level: most datasets have one shot.
   Json sequence = {
       {"format", "floorbench-sequence/1"},
-      {"scene", job.scene_path},
+      {"scene", shots[0].scene_path},
       {"seed", job.seed},
       {"depth_camera", IntrinsicsJson(job.depth_intrinsics)},
-      {"rig",
-       {{"height_m", job.rig.height_m},
-        {"pitch_deg", job.rig.pitch_deg},
-        {"roll_deg", job.rig.roll_deg},
-        {"yaw_offset_deg", job.rig.yaw_offset_deg}}},
+      {"rig", shot_list[0]["rig"]},
       {"sensor", SensorJson(job.sensor)},
-      {"floor_y", scene.floor_y},
+      {"floor_y", shots[0].scene->floor_y},
       {"labels", {{"0", "no surface"}, {"1", "ground"}, {"2", "obstacle"}, {"3", "drop-off"}}},
+      {"shots", shot_list},
       {"frames", frames}};
-  if (job.render_rgb) {
-    Json rgb = RgbCameraJson(job.rig.rgb);
-    rgb["exposure_used"] = exposure;
-    rgb["depth_from_rgb"] = MatrixJson(job.rig.rgb.DepthFromRgb());
-    rgb["lights"] = scene.lights.empty() ? "default" : "scene";
-    sequence["rgb_camera"] = rgb;
-  }
+  if (job.render_rgb) sequence["rgb_camera"] = shot_list[0]["rgb_camera"];
   WriteTextAtomic(sequence.dump(2) + "\n", (fs::path(folder) / "sequence.json").string());
   return total;
 }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/camera.h"
 #include "sim/scene.h"
@@ -12,22 +13,28 @@
 
 namespace floorbench::sim {
 
+// One scene seen from one rig along one trajectory. A dataset is one or more shots, numbered on.
+struct Shot {
+  const Scene* scene = nullptr;  // must outlive the call
+  std::string scene_path;        // recorded in sequence.json
+  Rig rig;                       // height_m is above the scene's floor (floor_y)
+  Trajectory trajectory;         // empty: one frame at the origin
+  int frames = 0;                // 0: the trajectory's own count
+};
+
+// What every frame of a dataset shares.
 struct RenderJob {
   CameraIntrinsics depth_intrinsics;  // Kinect v1 depth camera by default
-  Rig rig;
-  Trajectory trajectory;  // empty: one frame at the origin
-  int frames = 0;         // 0: the trajectory's own count
   DepthSensorModel sensor = DepthSensorModel::Kinect();
   std::uint32_t seed = 1;
-  std::string scene_path;  // recorded in sequence.json
-  bool render_rgb = true;  // the rig's RGB camera into DIR/rgb
+  bool render_rgb = true;  // each shot's rig RGB camera into DIR/rgb
 };
 
 // Writes DIR/sequence.json, DIR/depth/NNNNNN.png (uint16 mm, 0 = invalid), DIR/depth_gt/NNNNNN.exr
 // (float32 metres, exact, 0 where no surface), DIR/labels/NNNNNN.png and, with render_rgb,
-// DIR/rgb/NNNNNN.png (8-bit colour from the rig's RGB camera) into `folder`, which must exist.
-// `progress` is called after each frame with the number done. Returns the frame count.
-int RenderSequence(const Scene& scene, const RenderJob& job, const std::string& folder,
+// DIR/rgb/NNNNNN.png (8-bit colour) into `folder`, which must exist. `progress` is called after
+// each frame with the number done. Returns the frame count. Throws InputError for a bad shot.
+int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const std::string& folder,
                    const std::function<void(int done, int total)>& progress = {});
 
 }  // namespace floorbench::sim

@@ -297,6 +297,32 @@ TEST_F(RenderTest, RendersADatasetThatSegmentReads) {
   EXPECT_TRUE(rgb_in_depth.isApprox(Eigen::Vector4d(0.025, 0, 0, 1), 1e-9));
 }
 
+TEST_F(RenderTest, RigHeightCountsFromTheScenesFloor) {
+  Room();  // writes room.bin
+  WriteText("raised.gltf", R"({
+      "asset": {"version": "2.0"}, "scene": 0,
+      "scenes": [{"nodes": [0], "extras": {"floor_y": 0.75}}],
+      "nodes": [{"name": "table top", "mesh": 0, "translation": [0, 0.75, 0]}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+      "buffers": [{"uri": "room.bin", "byteLength": 60}],
+      "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                      {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "type": "VEC3", "count": 4},
+                    {"bufferView": 1, "componentType": 5123, "type": "SCALAR", "count": 6}]})");
+  ASSERT_EQ(Floorbench("render --scene " + P("raised.gltf") +
+                       " --height 0.5 --pitch 30 --sensor none --no-rgb --out " + P("raised"))
+                .code,
+            0);
+  const nlohmann::json sequence = nlohmann::json::parse(Slurp(P("raised/sequence.json")));
+  EXPECT_NEAR(sequence["frames"][0]["world_from_camera"][7].get<double>(), 1.25, 1e-12);
+  EXPECT_NEAR(sequence["frames"][0]["ground_plane_in_camera"]["height_m"].get<double>(), 0.5,
+              1e-12);
+  const cv::Mat gt = cv::imread(P("raised/depth_gt/000000.exr"), cv::IMREAD_UNCHANGED);
+  const double phi = 30 * M_PI / 180;
+  EXPECT_NEAR(gt.at<float>(479, 320),
+              0.5 * 580 / ((479 - 239.5) * std::cos(phi) + 580 * std::sin(phi)), 1e-4);
+}
+
 TEST_F(RenderTest, RigFileSetsTheRgbCameraAndNoRgbSkipsIt) {
   const std::string scene = Room();
   WriteText("rig.json", R"({"height_m": 0.5, "pitch_deg": 15,

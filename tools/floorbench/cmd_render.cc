@@ -18,20 +18,21 @@ int RunRender(const RenderArgs& args) {
     throw InputError(args.out + ": exists and is not empty (choose a new folder)");
   }
   sim::RenderJob job;
-  job.scene_path = args.scene;
   job.depth_intrinsics =
       args.intrinsics.empty() ? KinectV1DepthIntrinsics() : ReadIntrinsics(args.intrinsics);
   if (job.depth_intrinsics.width == 0) {
     throw InputError(args.intrinsics + ": rendering needs width and height");
   }
-  if (!args.rig.empty()) job.rig = sim::ReadRig(args.rig);
-  if (args.height) job.rig.height_m = *args.height;
-  if (args.pitch) job.rig.pitch_deg = *args.pitch;
-  if (args.roll) job.rig.roll_deg = *args.roll;
-  job.rig.Check(args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
-  if (!args.trajectory.empty()) job.trajectory = sim::ReadTrajectory(args.trajectory);
+  sim::Shot shot;
+  shot.scene_path = args.scene;
+  if (!args.rig.empty()) shot.rig = sim::ReadRig(args.rig);
+  if (args.height) shot.rig.height_m = *args.height;
+  if (args.pitch) shot.rig.pitch_deg = *args.pitch;
+  if (args.roll) shot.rig.roll_deg = *args.roll;
+  shot.rig.Check(args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
+  if (!args.trajectory.empty()) shot.trajectory = sim::ReadTrajectory(args.trajectory);
   if (args.frames < 0) throw InputError("--frames must be >= 0");
-  job.frames = args.frames;
+  shot.frames = args.frames;
   job.sensor = sim::ReadSensorModel(args.sensor);
   job.seed = args.seed;
   job.render_rgb = !args.no_rgb;
@@ -39,9 +40,10 @@ int RunRender(const RenderArgs& args) {
   for (const std::string& warning : scene.warnings) {
     std::fprintf(stderr, "floorbench: warning: %s: %s\n", args.scene.c_str(), warning.c_str());
   }
+  shot.scene = &scene;
   StagedFolder out(args.out);
   std::optional<ProgressBar> bar;
-  const int frames = sim::RenderSequence(scene, job, out.Dir(), [&](int done, int total) {
+  const int frames = sim::RenderSequence({shot}, job, out.Dir(), [&](int done, int total) {
     if (!bar) bar.emplace("render", total);
     bar->Update(done);
   });
