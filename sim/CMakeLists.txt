@@ -1,5 +1,5 @@
 set(FLOORBENCH_SIM_SOURCES
-  dataset.cc raycaster.cc rgb_camera.cc scene.cc sensor_model.cc shading.cc trajectory.cc)
+  dataset.cc raycaster.cc recipe.cc rgb_camera.cc scene.cc sensor_model.cc shading.cc trajectory.cc)
 # The procedural scene generator (floorbench scenegen).
 set(FLOORBENCH_SCENEGEN_SOURCES
   scenegen_blocks.cc scenegen_gltf.cc scenegen_presets.cc scenegen_spec.cc scenegen_textures.cc)

@@ -5,3 +5,7 @@ floorbench_add_test(tools scenegen_cli SOURCES scenegen_cli_test.cc
   DEPS floorbench_sim nlohmann_json::nlohmann_json)
 target_compile_definitions(test_tools_scenegen_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
 add_dependencies(test_tools_scenegen_cli floorbench)
+floorbench_add_test(tools dataset_cli SOURCES dataset_cli_test.cc DEPS floorbench_sim)
+target_compile_definitions(test_tools_dataset_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
+  FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+add_dependencies(test_tools_dataset_cli floorbench)

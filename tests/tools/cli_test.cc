@@ -1,4 +1,6 @@
 // The floorbench command line as a user runs it: outputs, JSON, and every bad-input path.
+#include "tests/testing/cli.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -21,32 +23,17 @@ namespace floorbench {
 namespace {
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
+using test::Outcome;
 
 class CliTest : public test::TempDirTest {
  protected:
   std::string P(const std::string& name) const { return Path(name); }
 
   Outcome Floorbench(const std::string& args) const {
-    const std::string out = P("stdout.txt"), err = P("stderr.txt");
-    const int status =
-        std::system((std::string(FLOORBENCH_BIN) + " " + args + " >" + out + " 2>" + err).c_str());
-    Outcome run;
-    run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.out = Slurp(out);
-    run.err = Slurp(err);
-    return run;
+    return test::RunCommand(FLOORBENCH_BIN, args, dir_.string());
   }
 
-  static std::string Slurp(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  static std::string Slurp(const std::string& path) { return test::Slurp(path); }
 
   // A noisy analytic frame written as 16-bit millimetres.
   std::string WriteFrame(const std::string& name, double roll = 0, bool floor_only = false) const {

@@ -14,16 +14,14 @@
 
 #include "sim/scene.h"
 #include "sim/scenegen.h"
+#include "tests/testing/cli.h"
 #include "tests/testing/temp_dir_test.h"
 
 namespace floorbench {
 namespace {
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
+using test::Outcome;
 
 class ScenegenCliTest : public test::TempDirTest {
  protected:
@@ -34,24 +32,12 @@ class ScenegenCliTest : public test::TempDirTest {
 
   // Runs floorbench with its output captured outside the folder the tests look into.
   Outcome Floorbench(const std::string& args) const {
-    const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
-    const int status =
-        std::system((std::string(FLOORBENCH_BIN) + " " + args + " >" + out + " 2>" + err).c_str());
-    Outcome run;
-    run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.out = Slurp(out);
-    run.err = Slurp(err);
-    return run;
+    return test::RunCommand(FLOORBENCH_BIN, args, dir_.string());
   }
 
   std::string W(const std::string& name) const { return (dir_ / "work" / name).string(); }
 
-  static std::string Slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  static std::string Slurp(const std::string& path) { return test::Slurp(path); }
 
   std::vector<std::string> WorkFiles() const {
     std::vector<std::string> names;

@@ -42,6 +42,24 @@ struct ScenegenArgs {
 };
 int RunScenegen(const ScenegenArgs& args);
 
+struct DatasetArgs {
+  std::string name, out, scenes;
+  int frames = 0;      // > 0: at most this many frames per shot
+  double scale = 1.0;  // image size factor
+  bool no_rgb = false;
+};
+int RunDatasetList(const DatasetArgs& args);
+int RunDatasetMake(const DatasetArgs& args);
+// The scenes folder: --scenes, else $FLOORBENCH_SCENES, else the source tree's scenes/.
+std::string ScenesDir(const std::string& flag);
+
+struct PreviewArgs {
+  std::string scene, rig, sensor = "kinect", out;
+  std::optional<double> height, pitch, roll;
+  double x = 0, z = 0, yaw = 0;
+};
+int RunPreview(const PreviewArgs& args);
+
 struct DemoArgs {
   std::string out = "demo_out";
   int repeats = 20;

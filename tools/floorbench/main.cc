@@ -56,6 +56,42 @@ int main(int argc, char** argv) {
   render_cmd->add_flag("--no-rgb", render.no_rgb, "Skip the RGB camera (depth and labels only)");
   render_cmd->add_option("--out", render.out, "New dataset folder")->required();
 
+  DatasetArgs dataset;
+  CLI::App* dataset_cmd =
+      app.add_subcommand("dataset", "Render the bundled dataset recipes (scenes/recipes)");
+  dataset_cmd->require_subcommand(1);
+  CLI::App* dataset_list = dataset_cmd->add_subcommand("list", "List the recipes");
+  CLI::App* dataset_make = dataset_cmd->add_subcommand("make", "Render a recipe into a folder");
+  for (CLI::App* sub : {dataset_list, dataset_make}) {
+    sub->add_option("--scenes", dataset.scenes,
+                    "Scenes folder (default: $FLOORBENCH_SCENES, else the source tree's scenes/)");
+  }
+  dataset_make->add_option("name", dataset.name, "Recipe name (dataset list) or recipe .json")
+      ->required();
+  dataset_make->add_option("--out", dataset.out, "New dataset folder (default: the recipe's name)");
+  dataset_make
+      ->add_option("--frames", dataset.frames, "At most this many frames per shot (0 = all)")
+      ->capture_default_str();
+  dataset_make->add_option("--scale", dataset.scale, "Image size factor (0.25 = 160x120)")
+      ->capture_default_str();
+  dataset_make->add_flag("--no-rgb", dataset.no_rgb, "Skip the RGB camera");
+
+  PreviewArgs preview;
+  CLI::App* preview_cmd = app.add_subcommand(
+      "preview", "Render one frame of a scene as a picture: RGB, sensor depth, exact labels");
+  preview_cmd->add_option("--scene", preview.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
+  preview_cmd->add_option("--rig", preview.rig, "Rig JSON (docs/formats.md)");
+  preview_cmd->add_option("--height", preview.height, "Camera height above the floor (m)");
+  preview_cmd->add_option("--pitch", preview.pitch, "Camera pitch, down positive (deg)");
+  preview_cmd->add_option("--roll", preview.roll, "Camera roll, right side down positive (deg)");
+  preview_cmd->add_option("--x", preview.x, "Robot x on the floor (m)")->capture_default_str();
+  preview_cmd->add_option("--z", preview.z, "Robot z on the floor (m)")->capture_default_str();
+  preview_cmd->add_option("--yaw", preview.yaw, "Robot heading (deg; 0 faces +z)")
+      ->capture_default_str();
+  preview_cmd->add_option("--sensor", preview.sensor, "kinect | kinect_near | none | FILE.json")
+      ->capture_default_str();
+  preview_cmd->add_option("--out", preview.out, "Picture to write (.png)")->required();
+
   NoiseArgs noise;
   CLI::App* noise_cmd = app.add_subcommand(
       "noise-profile", "Simulated depth noise of a sensor model against Nguyen et al.'s model");
@@ -118,6 +154,9 @@ int main(int argc, char** argv) {
     if (*noise_cmd) return RunNoiseProfile(noise);
     if (*segment_cmd) return RunSegment(segment);
     if (*scenegen_cmd) return RunScenegen(scenegen);
+    if (*dataset_list) return RunDatasetList(dataset);
+    if (*dataset_make) return RunDatasetMake(dataset);
+    if (*preview_cmd) return RunPreview(preview);
   } catch (const floorbench::InputError& e) {
     std::fprintf(stderr, "floorbench: error: %s\n", e.what());
     return 2;

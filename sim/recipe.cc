@@ -1,0 +1,215 @@
+#include "sim/recipe.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/types.h"
+#include "sim/scene.h"
+
+namespace floorbench::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+Json ReadJsonFile(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw InputError(path + ": no such recipe file");
+  std::ifstream in(path);
+  try {
+    return Json::parse(in);
+  } catch (const Json::exception& e) {
+    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+}
+
+int WholeNumber(const Json& j, const char* key, int fallback, int lo, int hi,
+                const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  const Json& v = j[key];
+  if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < lo ||
+      v.get<double>() > hi) {
+    throw InputError(where + ": '" + key + "' must be a whole number in " + std::to_string(lo) +
+                     ".." + std::to_string(hi));
+  }
+  return v.get<int>();
+}
+
+bool Flag(const Json& j, const char* key, bool fallback, const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  if (!j[key].is_boolean()) throw InputError(where + ": '" + key + "' must be true or false");
+  return j[key].get<bool>();
+}
+
+std::string Text(const Json& j, const char* key, const std::string& fallback,
+                 const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  if (!j[key].is_string()) throw InputError(where + ": '" + key + "' must be a string");
+  return j[key].get<std::string>();
+}
+
+void OnlyKeys(const Json& j, std::initializer_list<const char*> keys, const std::string& where) {
+  for (const auto& [key, value] : j.items()) {
+    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; })) {
+      throw InputError(where + ": unknown key '" + key + "'");
+    }
+  }
+}
+
+RecipeShot ReadShot(const Json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": a shot is a JSON object");
+  OnlyKeys(j, {"scene", "rig", "trajectory", "frames"}, where);
+  RecipeShot shot;
+  shot.scene = Text(j, "scene", "", where);
+  if (shot.scene.empty()) throw InputError(where + ": 'scene' names a bundled scene or a file");
+  if (j.contains("rig")) shot.rig = RigFromJson(j["rig"], where + ".rig");
+  if (j.contains("trajectory")) {
+    shot.trajectory = TrajectoryFromJson(j["trajectory"], where + ".trajectory");
+  }
+  shot.frames = WholeNumber(j, "frames", 0, 0, 100000, where);
+  return shot;
+}
+
+// A bundled name means FOLDER/NAME.glb; anything that looks like a file is relative to the recipe.
+std::string ScenePath(const std::string& scene, const Recipe& recipe, const std::string& scenes) {
+  const fs::path p(scene);
+  if (p.has_extension() || p.has_parent_path()) return (fs::path(recipe.folder) / p).string();
+  return (fs::path(scenes) / (scene + ".glb")).string();
+}
+
+CameraIntrinsics Scaled(const CameraIntrinsics& k, double s) {
+  CameraIntrinsics out = k;
+  out.fx = k.fx * s;
+  out.fy = k.fy * s;
+  out.cx = (k.cx + 0.5) * s - 0.5;
+  out.cy = (k.cy + 0.5) * s - 0.5;
+  out.width = std::max(1, static_cast<int>(std::lround(k.width * s)));
+  out.height = std::max(1, static_cast<int>(std::lround(k.height * s)));
+  return out;
+}
+
+// An empty floor, 40 m a side, for the A1 reference frame.
+Scene GroundOnlyScene(double floor_y) {
+  Scene scene;
+  Mesh floor;
+  const auto y = static_cast<float>(floor_y);
+  floor.name = "ground only";
+  floor.vertices = {{-20, y, -20}, {-20, y, 20}, {20, y, 20}, {20, y, -20}};
+  floor.triangles = {{0, 1, 2}, {0, 2, 3}};
+  floor.labels = {Label::kGround, Label::kGround};
+  scene.meshes = {floor};
+  scene.floor_y = floor_y;
+  return scene;
+}
+
+}  // namespace
+
+Recipe ReadRecipe(const std::string& path) {
+  const Json j = ReadJsonFile(path);
+  if (!j.is_object()) throw InputError(path + ": a recipe is a JSON object");
+  OnlyKeys(j, {"name", "description", "sensor", "seed", "ground_only", "rgb", "shots"}, path);
+  Recipe r;
+  r.folder = fs::path(path).parent_path().string();
+  r.name = Text(j, "name", fs::path(path).stem().string(), path);
+  r.description = Text(j, "description", "", path);
+  r.sensor = Text(j, "sensor", r.sensor, path);
+  r.seed = static_cast<std::uint32_t>(WholeNumber(j, "seed", 1, 0, 1 << 30, path));
+  r.ground_only = Flag(j, "ground_only", r.ground_only, path);
+  r.rgb = Flag(j, "rgb", r.rgb, path);
+  if (!j.contains("shots") || !j["shots"].is_array() || j["shots"].empty()) {
+    throw InputError(path + ": 'shots' must be a non-empty array");
+  }
+  for (std::size_t i = 0; i < j["shots"].size(); ++i) {
+    r.shots.push_back(ReadShot(j["shots"][i], path + ": shots[" + std::to_string(i) + "]"));
+  }
+  return r;
+}
+
+std::vector<std::string> ListRecipes(const std::string& scenes_dir) {
+  const fs::path folder = fs::path(scenes_dir) / "recipes";
+  if (!fs::is_directory(folder)) throw InputError(folder.string() + ": no recipes folder");
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") {
+      names.push_back(entry.path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string RecipePath(const std::string& name_or_path, const std::string& scenes_dir) {
+  if (fs::path(name_or_path).extension() == ".json") return name_or_path;
+  const fs::path path = fs::path(scenes_dir) / "recipes" / (name_or_path + ".json");
+  if (!fs::is_regular_file(path)) {
+    throw InputError(name_or_path + ": no such recipe in " +
+                     (fs::path(scenes_dir) / "recipes").string() +
+                     " (floorbench dataset list shows them)");
+  }
+  return path.string();
+}
+
+void MakeOptions::Check() const {
+  if (max_frames < 0) throw InputError("--frames must be >= 0");
+  if (!(scale > 0.05 && scale <= 4)) throw InputError("--scale must be in (0.05, 4]");
+}
+
+MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const std::string& folder,
+                        const std::function<void(int, int)>& progress) {
+  options.Check();
+  RenderJob job;
+  job.depth_intrinsics = Scaled(KinectV1DepthIntrinsics(), options.scale);
+  const bool named =
+      recipe.sensor == "kinect" || recipe.sensor == "kinect_near" || recipe.sensor == "none";
+  job.sensor =
+      ReadSensorModel(named ? recipe.sensor : (fs::path(recipe.folder) / recipe.sensor).string());
+  job.seed = recipe.seed;
+  job.render_rgb = recipe.rgb && options.rgb;
+  // Scenes load once each, before anything renders, so a bad one fails early.
+  std::vector<std::string> paths;
+  std::vector<Scene> scenes;
+  std::vector<Shot> shots;
+  for (const RecipeShot& r : recipe.shots)
+    paths.push_back(ScenePath(r.scene, recipe, options.scenes_dir));
+  std::vector<std::string> unique = paths;
+  std::sort(unique.begin(), unique.end());
+  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+  scenes.reserve(unique.size());
+  for (const std::string& p : unique) scenes.push_back(LoadGltfScene(p));
+  for (std::size_t i = 0; i < recipe.shots.size(); ++i) {
+    const RecipeShot& r = recipe.shots[i];
+    Shot shot;
+    const auto at = std::lower_bound(unique.begin(), unique.end(), paths[i]) - unique.begin();
+    shot.scene = &scenes[static_cast<std::size_t>(at)];
+    shot.scene_path = r.scene;
+    shot.rig = r.rig;
+    shot.rig.rgb.intrinsics = Scaled(r.rig.rgb.intrinsics, options.scale);
+    shot.trajectory = r.trajectory;
+    shot.frames = r.frames;
+    if (options.max_frames > 0) {
+      const int own =
+          r.frames > 0 ? r.frames : std::max<int>(1, static_cast<int>(r.trajectory.robot.size()));
+      shot.frames = std::min(own, options.max_frames);
+    }
+    shots.push_back(shot);
+  }
+  MakeSummary summary;
+  summary.shots = static_cast<int>(shots.size());
+  summary.frames = RenderSequence(shots, job, folder, progress);
+  if (recipe.ground_only) {
+    const Scene ground = GroundOnlyScene(shots[0].scene->floor_y);
+    Shot reference;
+    reference.scene = &ground;
+    reference.scene_path = "ground only (floorbench)";
+    reference.rig = shots[0].rig;
+    const fs::path sub = fs::path(folder) / "ground_only";
+    fs::create_directories(sub);
+    RenderSequence({reference}, job, sub.string());
+    summary.ground_only = true;
+  }
+  return summary;
+}
+
+}  // namespace floorbench::sim

@@ -1,0 +1,70 @@
+// floorbench preview: one frame of a scene as a picture (RGB, sensor depth, exact labels).
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/depth_io.h"
+#include "core/overlay.h"
+#include "core/types.h"
+#include "sim/raycaster.h"
+#include "sim/rgb_camera.h"
+#include "sim/scene.h"
+#include "sim/sensor_model.h"
+#include "sim/trajectory.h"
+#include "tools/floorbench/commands.h"
+
+namespace floorbench::cli {
+namespace {
+
+// A caption strip above a panel.
+cv::Mat3b Captioned(const cv::Mat3b& panel, const std::string& text) {
+  constexpr int kStrip = 26;
+  cv::Mat3b out(panel.rows + kStrip, panel.cols, cv::Vec3b(32, 32, 32));
+  panel.copyTo(out.rowRange(kStrip, out.rows));
+  cv::putText(out, text, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(235, 235, 235), 1,
+              cv::LINE_AA);
+  return out;
+}
+
+}  // namespace
+
+int RunPreview(const PreviewArgs& args) {
+  if (!cv::haveImageWriter(args.out)) throw InputError(args.out + ": not an image file name");
+  sim::Rig rig;
+  if (!args.rig.empty()) rig = sim::ReadRig(args.rig);
+  if (args.height) rig.height_m = *args.height;
+  if (args.pitch) rig.pitch_deg = *args.pitch;
+  if (args.roll) rig.roll_deg = *args.roll;
+  rig.Check(args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
+  const sim::DepthSensorModel sensor = sim::ReadSensorModel(args.sensor);
+  const sim::Scene scene = sim::LoadGltfScene(args.scene);
+  sim::Trajectory one;
+  one.robot = {{args.x, args.z, args.yaw}};
+  sim::FramePose pose = sim::PlanFrames(rig, one, 1).front();
+  pose.camera.height_m += scene.floor_y;
+  const Eigen::Isometry3d world_from_camera = pose.camera.WorldFromCamera();
+  const CameraIntrinsics k = KinectV1DepthIntrinsics();
+  const sim::RayCaster caster(scene);
+  const sim::CastResult exact = caster.Cast(k, world_from_camera, sensor.Cast());
+  const DepthImage sensed = sim::ApplySensorModel(exact, sensor, k, 1);
+  const cv::Mat3f radiance = sim::RenderRadiance(
+      caster, rig.rgb, world_from_camera * rig.rgb.DepthFromRgb(), scene.lights);
+  cv::Mat3b rgb = sim::ExposeRgb(radiance, sim::AutoExposure(radiance), rig.rgb.noise_sigma, 1);
+  cv::resize(rgb, rgb, cv::Size(k.width, k.height), 0, 0, cv::INTER_AREA);
+  const double far = std::max(sensor.max_range_m < 100 ? sensor.max_range_m : 0.0, 0.0);
+  cv::Mat3b panels;
+  cv::hconcat(
+      std::vector<cv::Mat>{Captioned(rgb, "RGB (f 525, 2.5 cm right)"),
+                           Captioned(ColorizeDepth(sensed, 0, far), "depth: " + sensor.name),
+                           Captioned(RenderOverlay(exact.depth, exact.labels),
+                                     "labels: ground / obstacle / drop-off")},
+      panels);
+  WriteImageAtomic(panels, args.out);
+  std::printf(
+      "wrote %s (%s from x %.2f z %.2f yaw %.1f, camera %.2f m up, pitch %.1f, roll %.1f)\n",
+      args.out.c_str(), args.scene.c_str(), args.x, args.z, args.yaw, rig.height_m, rig.pitch_deg,
+      rig.roll_deg);
+  return 0;
+}
+
+}  // namespace floorbench::cli
