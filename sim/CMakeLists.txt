@@ -6,3 +6,7 @@ set(FLOORBENCH_SCENEGEN_SOURCES
 floorbench_add_library(floorbench_sim
   SOURCES ${FLOORBENCH_SIM_SOURCES} ${FLOORBENCH_SCENEGEN_SOURCES}
   DEPS floorbench_core embree TinyGLTF::TinyGLTF TBB::tbb nlohmann_json::nlohmann_json)
+# Generated scenes are committed and compared byte for byte: no fused multiply-adds, so the bytes
+# do not depend on whether the build machine has FMA.
+set_source_files_properties(${FLOORBENCH_SCENEGEN_SOURCES} PROPERTIES COMPILE_OPTIONS
+  "-ffp-contract=off")
