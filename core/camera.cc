@@ -1,5 +1,6 @@
 #include "core/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/core.hpp>
@@ -24,6 +25,17 @@ void CameraIntrinsics::Check(const std::string& source, bool require_size) const
 }
 
 CameraIntrinsics KinectV1DepthIntrinsics() { return CameraIntrinsics{}; }
+
+CameraIntrinsics ScaledIntrinsics(const CameraIntrinsics& k, double scale) {
+  CameraIntrinsics out = k;
+  out.fx = k.fx * scale;
+  out.fy = k.fy * scale;
+  out.cx = (k.cx + 0.5) * scale - 0.5;
+  out.cy = (k.cy + 0.5) * scale - 0.5;
+  out.width = std::max(1, static_cast<int>(std::lround(k.width * scale)));
+  out.height = std::max(1, static_cast<int>(std::lround(k.height * scale)));
+  return out;
+}
 
 CameraIntrinsics ReadIntrinsics(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");

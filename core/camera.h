@@ -29,6 +29,10 @@ struct CameraIntrinsics {
 // Kinect v1 depth camera: 640x480, f = 580 px (Bohg et al.'s render_kinect, Blensor).
 CameraIntrinsics KinectV1DepthIntrinsics();
 
+// The same camera on an image `scale` times the size: focal lengths scale, and pixel centres
+// map so that the image edges stay where they were.
+CameraIntrinsics ScaledIntrinsics(const CameraIntrinsics& k, double scale);
+
 // Structured-light geometry of the Kinect v1: projector-camera baseline and disparity resolution.
 struct KinectGeometry {
   double baseline_m = 0.075;

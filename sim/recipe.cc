@@ -79,17 +79,6 @@ std::string ScenePath(const std::string& scene, const Recipe& recipe, const std:
   return (fs::path(scenes) / (scene + ".glb")).string();
 }
 
-CameraIntrinsics Scaled(const CameraIntrinsics& k, double s) {
-  CameraIntrinsics out = k;
-  out.fx = k.fx * s;
-  out.fy = k.fy * s;
-  out.cx = (k.cx + 0.5) * s - 0.5;
-  out.cy = (k.cy + 0.5) * s - 0.5;
-  out.width = std::max(1, static_cast<int>(std::lround(k.width * s)));
-  out.height = std::max(1, static_cast<int>(std::lround(k.height * s)));
-  return out;
-}
-
 // An empty floor, 40 m a side, for the A1 reference frame.
 Scene GroundOnlyScene(double floor_y) {
   Scene scene;
@@ -160,7 +149,7 @@ MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const 
                         const std::function<void(int, int)>& progress) {
   options.Check();
   RenderJob job;
-  job.depth_intrinsics = Scaled(KinectV1DepthIntrinsics(), options.scale);
+  job.depth_intrinsics = ScaledIntrinsics(KinectV1DepthIntrinsics(), options.scale);
   const bool named =
       recipe.sensor == "kinect" || recipe.sensor == "kinect_near" || recipe.sensor == "none";
   job.sensor =
@@ -185,7 +174,7 @@ MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const 
     shot.scene = &scenes[static_cast<std::size_t>(at)];
     shot.scene_path = r.scene;
     shot.rig = r.rig;
-    shot.rig.rgb.intrinsics = Scaled(r.rig.rgb.intrinsics, options.scale);
+    shot.rig.rgb.intrinsics = ScaledIntrinsics(r.rig.rgb.intrinsics, options.scale);
     shot.trajectory = r.trajectory;
     shot.frames = r.frames;
     if (options.max_frames > 0) {

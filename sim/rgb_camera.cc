@@ -38,18 +38,6 @@ Eigen::Vector3d Vector(const Json& j, const char* key, const Eigen::Vector3d& fa
   return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
 }
 
-// Intrinsics of an n-times finer grid over the same image: pixel centres subdivide evenly.
-CameraIntrinsics Supersampled(const CameraIntrinsics& k, int n) {
-  CameraIntrinsics fine = k;
-  fine.fx = k.fx * n;
-  fine.fy = k.fy * n;
-  fine.cx = (k.cx + 0.5) * n - 0.5;
-  fine.cy = (k.cy + 0.5) * n - 0.5;
-  fine.width = k.width * n;
-  fine.height = k.height * n;
-  return fine;
-}
-
 }  // namespace
 
 CameraIntrinsics KinectV1RgbIntrinsics() {
@@ -151,7 +139,7 @@ cv::Mat3f RenderRadiance(const RayCaster& caster, const RgbCamera& camera,
   options.shadows = camera.shadows;
   const int n = camera.supersample;
   const cv::Mat3f fine =
-      caster.Shade(Supersampled(camera.intrinsics, n), world_from_rgb, used, options);
+      caster.Shade(ScaledIntrinsics(camera.intrinsics, n), world_from_rgb, used, options);
   if (n == 1) return fine;
   cv::Mat3f out;
   cv::resize(fine, out, cv::Size(camera.intrinsics.width, camera.intrinsics.height), 0, 0,

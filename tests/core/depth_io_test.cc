@@ -182,6 +182,20 @@ TEST_F(DepthIo, IntrinsicsFromCameraMatrices) {
   ExpectInputError([&] { ReadIntrinsics(half_size); }, half_size);
 }
 
+TEST(Intrinsics, ScaledIntrinsicsKeepThePixelGridsEdges) {
+  const CameraIntrinsics k = KinectV1DepthIntrinsics();
+  for (const double s : {0.25, 2.0, 3.0}) {
+    const CameraIntrinsics f = ScaledIntrinsics(k, s);
+    EXPECT_EQ(f.width, std::lround(640 * s));
+    // A fine pixel centre f_u sits at coarse (f_u + 0.5) / s - 0.5; the image edges coincide.
+    for (const double fu : {-0.5, 0.0, 7.0, f.width - 0.5}) {
+      const double cu = (fu + 0.5) / s - 0.5;
+      EXPECT_TRUE(f.Ray(fu, fu * 0.75).isApprox(k.Ray(cu, (fu * 0.75 + 0.5) / s - 0.5), 1e-12))
+          << s << " " << fu;
+    }
+  }
+}
+
 TEST_F(DepthIo, BadIntrinsicsThrowNamingTheFile) {
   auto expect_bad = [](const std::string& path) {
     ExpectInputError([&] { ReadIntrinsics(path); }, path);

@@ -220,25 +220,30 @@ TEST_F(CliTest, CalibrateAndReferenceValuesAreChecked) {
 // A floor quad as a .gltf with its .bin.
 class RenderTest : public CliTest {
  protected:
-  std::string Room() const {
+  // A 20 m floor quad at height y; with floor_y set, the scene says that is the floor.
+  std::string Room(const std::string& name = "room", float y = 0.f, bool floor_y = false) const {
     const float f = 10.f;
-    const float positions[] = {-f, 0, -f, f, 0, -f, f, 0, f, -f, 0, f};
+    const float positions[] = {-f, y, -f, f, y, -f, f, y, f, -f, y, f};
     const std::uint16_t indices[] = {0, 2, 1, 0, 3, 2};
     {
-      std::ofstream bin(P("room.bin"), std::ios::binary);
+      std::ofstream bin(P(name + ".bin"), std::ios::binary);
       bin.write(reinterpret_cast<const char*>(positions), sizeof positions);
       bin.write(reinterpret_cast<const char*>(indices), sizeof indices);
     }
-    WriteText("room.gltf", R"({
-      "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+    const std::string extras =
+        floor_y ? R"(, "extras": {"floor_y": )" + std::to_string(y) + "}" : std::string();
+    WriteText(name + ".gltf", R"({
+      "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0])" +
+                                  extras + R"(}],
       "nodes": [{"name": "floor", "mesh": 0}],
       "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-      "buffers": [{"uri": "room.bin", "byteLength": 60}],
+      "buffers": [{"uri": ")" + name +
+                                  R"(.bin", "byteLength": 60}],
       "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
                       {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
       "accessors": [{"bufferView": 0, "componentType": 5126, "type": "VEC3", "count": 4},
                     {"bufferView": 1, "componentType": 5123, "type": "SCALAR", "count": 6}]})");
-    return P("room.gltf");
+    return P(name + ".gltf");
   }
 };
 
@@ -285,18 +290,8 @@ TEST_F(RenderTest, RendersADatasetThatSegmentReads) {
 }
 
 TEST_F(RenderTest, RigHeightCountsFromTheScenesFloor) {
-  Room();  // writes room.bin
-  WriteText("raised.gltf", R"({
-      "asset": {"version": "2.0"}, "scene": 0,
-      "scenes": [{"nodes": [0], "extras": {"floor_y": 0.75}}],
-      "nodes": [{"name": "table top", "mesh": 0, "translation": [0, 0.75, 0]}],
-      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
-      "buffers": [{"uri": "room.bin", "byteLength": 60}],
-      "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
-                      {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
-      "accessors": [{"bufferView": 0, "componentType": 5126, "type": "VEC3", "count": 4},
-                    {"bufferView": 1, "componentType": 5123, "type": "SCALAR", "count": 6}]})");
-  ASSERT_EQ(Floorbench("render --scene " + P("raised.gltf") +
+  const std::string raised = Room("raised", 0.75f, true);
+  ASSERT_EQ(Floorbench("render --scene " + raised +
                        " --height 0.5 --pitch 30 --sensor none --no-rgb --out " + P("raised"))
                 .code,
             0);

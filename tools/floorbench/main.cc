@@ -2,9 +2,24 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <optional>
+#include <string>
 
 #include "core/types.h"
 #include "tools/floorbench/commands.h"
+
+namespace {
+
+// The rig options render and preview share.
+void AddRigOptions(CLI::App* cmd, std::string* rig, std::optional<double>* height,
+                   std::optional<double>* pitch, std::optional<double>* roll) {
+  cmd->add_option("--rig", *rig, "Rig JSON: height_m, pitch_deg, roll_deg, rgb_camera, ...");
+  cmd->add_option("--height", *height, "Camera height above the floor (m)");
+  cmd->add_option("--pitch", *pitch, "Camera pitch, down positive (deg)");
+  cmd->add_option("--roll", *roll, "Camera roll, right side down positive (deg)");
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace floorbench::cli;
@@ -42,10 +57,7 @@ int main(int argc, char** argv) {
   CLI::App* render_cmd = app.add_subcommand(
       "render", "Render Kinect-like depth and exact ground truth from a glTF scene");
   render_cmd->add_option("--scene", render.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
-  render_cmd->add_option("--rig", render.rig, "Rig JSON: height_m, pitch_deg, roll_deg, ...");
-  render_cmd->add_option("--height", render.height, "Camera height above the floor (m)");
-  render_cmd->add_option("--pitch", render.pitch, "Camera pitch, down positive (deg)");
-  render_cmd->add_option("--roll", render.roll, "Camera roll, right side down positive (deg)");
+  AddRigOptions(render_cmd, &render.rig, &render.height, &render.pitch, &render.roll);
   render_cmd->add_option("--trajectory", render.trajectory, "Trajectory JSON (docs/formats.md)");
   render_cmd->add_option("--frames", render.frames, "Frames to render (0 = the trajectory's)")
       ->capture_default_str();
@@ -80,10 +92,7 @@ int main(int argc, char** argv) {
   CLI::App* preview_cmd = app.add_subcommand(
       "preview", "Render one frame of a scene as a picture: RGB, sensor depth, exact labels");
   preview_cmd->add_option("--scene", preview.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
-  preview_cmd->add_option("--rig", preview.rig, "Rig JSON (docs/formats.md)");
-  preview_cmd->add_option("--height", preview.height, "Camera height above the floor (m)");
-  preview_cmd->add_option("--pitch", preview.pitch, "Camera pitch, down positive (deg)");
-  preview_cmd->add_option("--roll", preview.roll, "Camera roll, right side down positive (deg)");
+  AddRigOptions(preview_cmd, &preview.rig, &preview.height, &preview.pitch, &preview.roll);
   preview_cmd->add_option("--x", preview.x, "Robot x on the floor (m)")->capture_default_str();
   preview_cmd->add_option("--z", preview.z, "Robot z on the floor (m)")->capture_default_str();
   preview_cmd->add_option("--yaw", preview.yaw, "Robot heading (deg; 0 faces +z)")
