@@ -92,6 +92,19 @@ DepthImage ReadDepth(const std::string& path, const DepthReadOptions& options) {
   return depth;
 }
 
+LabelImage ReadLabels(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw InputError(path + ": label image not found");
+  const cv::Mat raw = ReadRaw(path);
+  if (raw.type() != CV_8UC1) throw InputError(path + ": labels must be an 8-bit, 1-channel PNG");
+  double max_value = 0;
+  cv::minMaxLoc(raw, nullptr, &max_value);
+  if (max_value > 3) {
+    throw InputError(path + ": label " + std::to_string(static_cast<int>(max_value)) +
+                     " is not one of 0 (no surface), 1 ground, 2 obstacle, 3 drop-off");
+  }
+  return raw;
+}
+
 void CheckDepthSize(const DepthImage& depth, const CameraIntrinsics& k, const std::string& path) {
   if (depth.cols != k.width || depth.rows != k.height) {
     throw InputError(path + ": frame is " + std::to_string(depth.cols) + "x" +

@@ -22,6 +22,10 @@ struct DepthReadOptions {
 // problem: missing, unreadable, 8-bit, multi-channel, wrong type.
 DepthImage ReadDepth(const std::string& path, const DepthReadOptions& options = {});
 
+// Reads a label PNG (8-bit, one channel, values 0-3 as in types.h). Throws InputError naming the
+// file: missing, unreadable, wrong type, or a value above 3.
+LabelImage ReadLabels(const std::string& path);
+
 // Throws InputError when the frame's size differs from the intrinsics'.
 void CheckDepthSize(const DepthImage& depth, const CameraIntrinsics& intrinsics,
                     const std::string& path);

@@ -9,3 +9,6 @@ floorbench_add_test(tools dataset_cli SOURCES dataset_cli_test.cc DEPS floorbenc
 target_compile_definitions(test_tools_dataset_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
   FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(test_tools_dataset_cli floorbench)
+floorbench_add_test(tools eval_cli SOURCES eval_cli_test.cc DEPS floorbench_core)
+target_compile_definitions(test_tools_eval_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
+add_dependencies(test_tools_eval_cli floorbench)

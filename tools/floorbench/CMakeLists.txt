@@ -1,5 +1,5 @@
-add_executable(floorbench main.cc cmd_dataset.cc cmd_demo.cc cmd_noise.cc cmd_preview.cc cmd_render.cc cmd_scenegen.cc cmd_segment.cc
-  methods.cc)
+add_executable(floorbench main.cc cmd_dataset.cc cmd_demo.cc cmd_eval.cc cmd_noise.cc cmd_preview.cc cmd_render.cc cmd_scenegen.cc cmd_segment.cc
+  frames.cc methods.cc)
 target_include_directories(floorbench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(floorbench PRIVATE floorbench_core floorbench_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Where bundled scene names and recipes resolve unless --scenes or $FLOORBENCH_SCENES says.

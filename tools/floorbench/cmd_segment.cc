@@ -8,33 +8,13 @@
 #include "core/depth_io.h"
 #include "core/overlay.h"
 #include "tools/floorbench/commands.h"
+#include "tools/floorbench/frames.h"
 #include "tools/floorbench/methods.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/staged_folder.h"
 
 namespace floorbench::cli {
 namespace {
-
-CameraIntrinsics LoadIntrinsics(const std::string& path) {
-  return path.empty() ? KinectV1DepthIntrinsics() : ReadIntrinsics(path);
-}
-
-// Reads and checks one frame: readable, the intrinsics' size, some valid depth. Intrinsics
-// without a size take the first frame's.
-DepthImage LoadFrame(const std::string& path, CameraIntrinsics* k, double depth_scale,
-                     bool explicit_intrinsics) {
-  const DepthImage depth = ReadDepth(path, DepthReadOptions{depth_scale});
-  if (k->width == 0 && k->height == 0) {
-    k->width = depth.cols;
-    k->height = depth.rows;
-  }
-  if (depth.cols != k->width || depth.rows != k->height) {
-    CheckDepthSize(depth, *k,
-                   explicit_intrinsics ? path : path + " (default Kinect v1; pass --intrinsics)");
-  }
-  if (CountValid(depth) == 0) throw InputError(path + ": no valid depth (every pixel is 0 or NaN)");
-  return depth;
-}
 
 MethodParameters Parameters(const SegmentArgs& args, const DepthImage* first_frame) {
   MethodParameters p;

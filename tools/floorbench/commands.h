@@ -60,6 +60,12 @@ struct PreviewArgs {
 };
 int RunPreview(const PreviewArgs& args);
 
+struct EvalArgs {
+  std::string dataset, method, reference, thresholds, out, intrinsics;
+  std::optional<double> depth_scale;
+};
+int RunEval(const EvalArgs& args);
+
 struct DemoArgs {
   std::string out = "demo_out";
   int repeats = 20;

@@ -68,6 +68,24 @@ int main(int argc, char** argv) {
   render_cmd->add_flag("--no-rgb", render.no_rgb, "Skip the RGB camera (depth and labels only)");
   render_cmd->add_option("--out", render.out, "New dataset folder")->required();
 
+  EvalArgs eval;
+  CLI::App* eval_cmd = app.add_subcommand(
+      "eval", "Score a detector on a dataset over a threshold grid: ROC, AUC, per-frame metrics");
+  eval_cmd->add_option("--dataset", eval.dataset, "Dataset folder (render, dataset make, TUM)")
+      ->required();
+  eval_cmd->add_option("--method", eval.method, "a1 | a2 | a3 | vdisp | plane")
+      ->required()
+      ->check(CLI::IsMember({"a1", "a2", "a3", "vdisp", "plane"}));
+  eval_cmd->add_option("--reference", eval.reference,
+                       "A1 reference curve (default: fitted on DATASET/ground_only)");
+  eval_cmd->add_option("--thresholds", eval.thresholds,
+                       "Band half-widths: LIST (0.02,0.05) or START:STOP:STEP; default per method");
+  eval_cmd->add_option("--intrinsics", eval.intrinsics,
+                       "Depth intrinsics (default: the dataset's sequence.json, else Kinect v1)");
+  eval_cmd->add_option("--depth-scale", eval.depth_scale,
+                       "PNG counts per metre (default 1000; 5000 for TUM folders)");
+  eval_cmd->add_option("--out", eval.out, "New report folder")->required();
+
   DatasetArgs dataset;
   CLI::App* dataset_cmd =
       app.add_subcommand("dataset", "Render the bundled dataset recipes (scenes/recipes)");
@@ -163,6 +181,7 @@ int main(int argc, char** argv) {
     if (*noise_cmd) return RunNoiseProfile(noise);
     if (*segment_cmd) return RunSegment(segment);
     if (*scenegen_cmd) return RunScenegen(scenegen);
+    if (*eval_cmd) return RunEval(eval);
     if (*dataset_list) return RunDatasetList(dataset);
     if (*dataset_make) return RunDatasetMake(dataset);
     if (*preview_cmd) return RunPreview(preview);

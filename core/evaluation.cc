@@ -1,0 +1,122 @@
+#include "core/evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "core/types.h"
+
+namespace floorbench {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double ParseNumber(const std::string& text, const std::string& what) {
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(value)) {
+    throw InputError(what + ": '" + text + "' is not a number");
+  }
+  return value;
+}
+
+}  // namespace
+
+double ThresholdScore::FalsePositiveRate() const {
+  const double negatives = static_cast<double>(pooled.FalsePositives() + pooled.TrueNegatives());
+  return negatives > 0 ? static_cast<double>(pooled.FalsePositives()) / negatives : 0.0;
+}
+
+double ThresholdScore::MeanFrameAccuracy() const {
+  return MeanWhere(frame_accuracy, std::vector<bool>(frame_accuracy.size(), true));
+}
+
+RocSummary SummarizeRoc(const std::vector<ThresholdScore>& scores) {
+  RocSummary summary;
+  std::vector<std::pair<double, double>> curve = {{0.0, 0.0}, {1.0, 1.0}};
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    curve.emplace_back(scores[i].FalsePositiveRate(), scores[i].TruePositiveRate());
+    const double accuracy = scores[i].pooled.Accuracy();
+    const bool tie_lower =
+        accuracy == summary.best_accuracy && scores[i].threshold < summary.best_threshold;
+    if (summary.best < 0 || accuracy > summary.best_accuracy || tie_lower) {
+      summary.best = static_cast<int>(i);
+      summary.best_accuracy = accuracy;
+      summary.best_threshold = scores[i].threshold;
+    }
+  }
+  // Sorted by FPR, then TPR, the points form the path the trapezoids integrate.
+  std::sort(curve.begin(), curve.end());
+  for (std::size_t i = 1; i < curve.size(); ++i) {
+    summary.auc +=
+        (curve[i].first - curve[i - 1].first) * (curve[i].second + curve[i - 1].second) / 2.0;
+  }
+  return summary;
+}
+
+std::vector<double> ParseThresholdGrid(const std::string& text, const std::string& what) {
+  std::vector<double> grid;
+  if (text.find(':') != std::string::npos) {
+    std::vector<std::string> parts;
+    std::stringstream in(text);
+    for (std::string part; std::getline(in, part, ':');) parts.push_back(part);
+    if (parts.size() != 3) throw InputError(what + ": a range is START:STOP:STEP");
+    const double start = ParseNumber(parts[0], what), stop = ParseNumber(parts[1], what),
+                 step = ParseNumber(parts[2], what);
+    if (!(step > 0) || stop < start || (stop - start) / step > 10000) {
+      throw InputError(what + ": need START <= STOP and STEP > 0, at most 10000 steps");
+    }
+    const auto count = static_cast<int>(std::floor((stop - start) / step + 1e-9));
+    for (int i = 0; i <= count; ++i) grid.push_back(start + i * step);
+  } else {
+    std::stringstream in(text);
+    for (std::string part; std::getline(in, part, ',');) grid.push_back(ParseNumber(part, what));
+  }
+  if (grid.empty()) throw InputError(what + ": no thresholds");
+  for (double t : grid) {
+    if (!(t > 0)) throw InputError(what + ": thresholds must be > 0");
+  }
+  return grid;
+}
+
+double PearsonCorrelation(const std::vector<double>& x, const std::vector<double>& y) {
+  double n = 0, sx = 0, sy = 0;
+  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+    if (std::isnan(x[i]) || std::isnan(y[i])) continue;
+    ++n;
+    sx += x[i];
+    sy += y[i];
+  }
+  if (n < 3) return kNaN;
+  const double mx = sx / n, my = sy / n;
+  double sxx = 0, syy = 0, sxy = 0;
+  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+    if (std::isnan(x[i]) || std::isnan(y[i])) continue;
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+    sxy += (x[i] - mx) * (y[i] - my);
+  }
+  // Rounding leaves a constant series a tiny spread; call it none.
+  const double tiny = 1e-24 * n;
+  return sxx > tiny * (1 + mx * mx) && syy > tiny * (1 + my * my) ? sxy / std::sqrt(sxx * syy)
+                                                                  : kNaN;
+}
+
+double MeanWhere(const std::vector<double>& values, const std::vector<bool>& keep) {
+  double sum = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < values.size() && i < keep.size(); ++i) {
+    if (!keep[i] || std::isnan(values[i])) continue;
+    sum += values[i];
+    ++n;
+  }
+  return n > 0 ? sum / n : kNaN;
+}
+
+}  // namespace floorbench

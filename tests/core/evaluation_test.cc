@@ -1,0 +1,112 @@
+// ROC, AUC, threshold grids and correlations on hand-built label images with known counts.
+#include "core/evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace floorbench {
+namespace {
+
+// A score with the given binary counts (ground is positive).
+LabelScore Counts(int tp, int fp, int fn, int tn) {
+  LabelImage truth(1, tp + fp + fn + tn), predicted(1, tp + fp + fn + tn);
+  int i = 0;
+  auto put = [&](int n, Label t, Label p) {
+    for (int k = 0; k < n; ++k, ++i) {
+      truth(0, i) = ToByte(t);
+      predicted(0, i) = ToByte(p);
+    }
+  };
+  put(tp, Label::kGround, Label::kGround);
+  put(fp, Label::kObstacle, Label::kGround);
+  put(fn, Label::kGround, Label::kDropOff);
+  put(tn, Label::kDropOff, Label::kObstacle);
+  return ScoreLabels(predicted, truth);
+}
+
+ThresholdScore At(double threshold, int tp, int fp, int fn, int tn) {
+  ThresholdScore s;
+  s.threshold = threshold;
+  s.pooled = Counts(tp, fp, fn, tn);
+  s.frame_accuracy = {s.pooled.Accuracy()};
+  return s;
+}
+
+TEST(Evaluation, RatesFromKnownCounts) {
+  const ThresholdScore s = At(0.1, 30, 10, 20, 40);
+  EXPECT_EQ(s.pooled.TruePositives(), 30);
+  EXPECT_DOUBLE_EQ(s.TruePositiveRate(), 30.0 / 50);
+  EXPECT_DOUBLE_EQ(s.FalsePositiveRate(), 10.0 / 50);
+  EXPECT_DOUBLE_EQ(s.pooled.Accuracy(), 0.7);
+  EXPECT_DOUBLE_EQ(At(0.1, 5, 0, 5, 0).FalsePositiveRate(), 0.0);  // no negatives
+}
+
+TEST(Evaluation, AucOfAPerfectARandomAndAHandDrawnClassifier) {
+  // Perfect: one threshold separates everything.
+  EXPECT_DOUBLE_EQ(SummarizeRoc({At(0.1, 50, 0, 0, 50)}).auc, 1.0);
+  // Random: every threshold lies on the diagonal.
+  std::vector<ThresholdScore> random;
+  for (int k = 0; k <= 10; ++k)
+    random.push_back(At(0.01 * (k + 1), 5 * k, 5 * k, 50 - 5 * k, 50 - 5 * k));
+  EXPECT_NEAR(SummarizeRoc(random).auc, 0.5, 1e-12);
+  // Two points (0.2, 0.6) and (0.5, 0.9): 0.2*0.3 + 0.3*0.75 + 0.5*0.95 = 0.76.
+  const RocSummary two = SummarizeRoc({At(0.2, 45, 25, 5, 25), At(0.1, 30, 10, 20, 40)});
+  EXPECT_NEAR(two.auc, 0.2 * 0.6 / 2 + 0.3 * (0.6 + 0.9) / 2 + 0.5 * (0.9 + 1.0) / 2, 1e-12);
+  // Both are 70 % accurate: the lower threshold wins the tie.
+  EXPECT_EQ(two.best, 1);
+  EXPECT_DOUBLE_EQ(two.best_threshold, 0.1);
+  EXPECT_DOUBLE_EQ(two.best_accuracy, 0.7);
+}
+
+TEST(Evaluation, RandomScoresGiveAnAucNearAHalf) {
+  // A classifier that ignores the truth: labels drawn at random with rising ground rates.
+  std::mt19937 rng(3);
+  std::vector<ThresholdScore> scores;
+  for (int k = 1; k < 10; ++k) {
+    LabelImage truth(100, 100), predicted(100, 100);
+    std::bernoulli_distribution truth_ground(0.5), call_ground(0.1 * k);
+    for (int i = 0; i < truth.rows * truth.cols; ++i) {
+      truth(i / 100, i % 100) = ToByte(truth_ground(rng) ? Label::kGround : Label::kObstacle);
+      predicted(i / 100, i % 100) = ToByte(call_ground(rng) ? Label::kGround : Label::kObstacle);
+    }
+    ThresholdScore s;
+    s.threshold = k;
+    s.pooled = ScoreLabels(predicted, truth);
+    scores.push_back(s);
+  }
+  EXPECT_NEAR(SummarizeRoc(scores).auc, 0.5, 0.02);
+}
+
+TEST(Evaluation, MeanFrameAccuracySkipsFramesWithoutPixels) {
+  ThresholdScore s;
+  s.frame_accuracy = {0.9, std::nan(""), 0.7};
+  EXPECT_DOUBLE_EQ(s.MeanFrameAccuracy(), 0.8);
+  EXPECT_DOUBLE_EQ(MeanWhere({0.9, 0.5, 0.7}, {true, false, true}), 0.8);
+  EXPECT_TRUE(std::isnan(MeanWhere({0.9}, {false})));
+}
+
+TEST(Evaluation, ThresholdGrids) {
+  const std::vector<double> range = ParseThresholdGrid("0.01:0.05:0.01", "--thresholds");
+  ASSERT_EQ(range.size(), 5u);
+  EXPECT_NEAR(range.back(), 0.05, 1e-12);
+  EXPECT_EQ(ParseThresholdGrid("0.02,0.5,3", "--thresholds"), (std::vector<double>{0.02, 0.5, 3}));
+  EXPECT_EQ(ParseThresholdGrid("0.1:0.25:0.1", "t").size(), 2u);  // 0.3 would pass the stop
+  for (const char* bad : {"", "a,b", "0.1:0.05:0.01", "0.1:0.2", "0.1:0.2:0", "0,0.1", "-1",
+                          "0.1:1e9:1e-9", "0.1x"}) {
+    EXPECT_THROW(ParseThresholdGrid(bad, "--thresholds"), InputError) << bad;
+  }
+}
+
+TEST(Evaluation, PearsonCorrelation) {
+  EXPECT_NEAR(PearsonCorrelation({1, 2, 3, 4}, {2, 4, 6, 8}), 1.0, 1e-12);
+  EXPECT_NEAR(PearsonCorrelation({1, 2, 3, 4}, {8, 6, 4, 2}), -1.0, 1e-12);
+  EXPECT_NEAR(PearsonCorrelation({1, 2, std::nan(""), 3}, {1, 2, 100, 3}), 1.0, 1e-12);
+  EXPECT_TRUE(std::isnan(PearsonCorrelation({1, 2}, {1, 2})));
+  EXPECT_TRUE(std::isnan(PearsonCorrelation({1, 1, 1}, {1, 2, 3})));
+  EXPECT_TRUE(std::isnan(PearsonCorrelation({0.013, 0.013, 0.013}, {0.99, 0.98, 0.97})));
+}
+
+}  // namespace
+}  // namespace floorbench

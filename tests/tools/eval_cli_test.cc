@@ -1,0 +1,153 @@
+// `floorbench eval` as a user runs it: exact counts on a hand-made dataset, the ROC's shape on a
+// rendered one, unlabelled folders, and bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/analytic_scene.h"
+#include "core/depth_io.h"
+#include "tests/testing/cli.h"
+#include "tests/testing/temp_dir_test.h"
+
+namespace floorbench {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+class EvalCliTest : public test::TempDirTest {
+ protected:
+  test::Outcome Floorbench(const std::string& args) const {
+    return test::RunCommand(FLOORBENCH_BIN, args, dir_.string());
+  }
+  void ExpectBadInput(const test::Outcome& run, const std::string& what) const {
+    EXPECT_EQ(run.code, 2) << run.err;
+    EXPECT_NE(run.err.find(what), std::string::npos) << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  }
+
+  // Exact floor frames (the plane method labels every pixel ground) with truth labels in which
+  // a 20 x 10 block per frame is called obstacle: exactly 200 false positives a frame.
+  std::string HandMadeDataset(int frames) const {
+    const std::string root = Path("hand");
+    fs::create_directories(root + "/depth");
+    fs::create_directories(root + "/labels");
+    for (int i = 0; i < frames; ++i) {
+      CameraPose pose;
+      pose.height_m = 0.6;
+      pose.pitch_deg = 25 + i;
+      const AnalyticFrame frame = RenderAnalytic({}, pose, KinectV1DepthIntrinsics());
+      LabelImage truth = frame.labels.clone();
+      truth(cv::Rect(300, 400, 20, 10)).setTo(ToByte(Label::kObstacle));
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", i);
+      WriteDepthPng(frame.depth, root + "/depth/" + name);
+      cv::imwrite(root + "/labels/" + name, truth);
+    }
+    return root;
+  }
+
+  static std::vector<std::vector<double>> ReadCsv(const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);  // header
+    std::vector<std::vector<double>> rows;
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::stringstream fields(line);
+      // Numbers as numbers; empty cells -1, text (the status column) -2.
+      for (std::string f; std::getline(fields, f, ',');) {
+        char* end = nullptr;
+        const double x = std::strtod(f.c_str(), &end);
+        row.push_back(f.empty() ? -1 : (*end == '\0' ? x : -2));
+      }
+      rows.push_back(row);
+    }
+    return rows;
+  }
+};
+
+TEST_F(EvalCliTest, ExactCountsOnAHandMadeDataset) {
+  const std::string data = HandMadeDataset(3);
+  const test::Outcome run =
+      Floorbench("eval --dataset " + data + " --method plane --thresholds 0.02 --out " + Path("r"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const Json m = Json::parse(test::Slurp(Path("r/metrics.json")));
+  const auto& ground = m["confusion_at_best"]["ground"];
+  const auto& obstacle = m["confusion_at_best"]["obstacle"];
+  EXPECT_EQ(obstacle["ground"].get<long>(), 3 * 200);  // the relabelled blocks
+  EXPECT_EQ(obstacle["obstacle"].get<long>(), 0);
+  EXPECT_EQ(ground["obstacle"].get<long>() + ground["drop_off"].get<long>(), 0);
+  const double tp = ground["ground"].get<double>(), scored = m["best"]["scored_pixels"];
+  EXPECT_EQ(tp + 600, scored);
+  EXPECT_DOUBLE_EQ(m["best"]["accuracy"].get<double>(), tp / scored);
+  EXPECT_DOUBLE_EQ(m["best"]["precision"].get<double>(), tp / (tp + 600));
+  EXPECT_DOUBLE_EQ(m["best"]["recall"].get<double>(), 1.0);
+  const auto rows = ReadCsv(Path("r/per_frame.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1][0], 1);  // frame stem
+  EXPECT_EQ(ReadCsv(Path("r/roc.csv")).size(), 1u);
+}
+
+TEST_F(EvalCliTest, RocOfARenderedDatasetRisesWithTheThreshold) {
+  ASSERT_EQ(
+      Floorbench("dataset make dataset1 --frames 4 --scale 0.5 --no-rgb --out " + Path("d")).code,
+      0);
+  // A1's reference comes from the dataset's ground_only frame.
+  const test::Outcome run = Floorbench(
+      "eval --dataset " + Path("d") + " --method a1 --thresholds 0.01:0.2:0.01 --out " + Path("r"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("AUC"), std::string::npos);
+  const auto roc = ReadCsv(Path("r/roc.csv"));
+  ASSERT_EQ(roc.size(), 20u);
+  for (std::size_t i = 1; i < roc.size(); ++i) {
+    EXPECT_GE(roc[i][1], roc[i - 1][1]) << "TPR at " << roc[i][0];  // a wider band: more ground
+    EXPECT_GE(roc[i][2], roc[i - 1][2]) << "FPR at " << roc[i][0];
+  }
+  const Json m = Json::parse(test::Slurp(Path("r/metrics.json")));
+  EXPECT_GT(m["auc"].get<double>(), 0.9);
+  EXPECT_GT(m["best"]["accuracy"].get<double>(), 0.95);
+  EXPECT_EQ(m["frames"].get<int>(), 4);
+  EXPECT_TRUE(m["rejection"].contains("unreliable_flag"));
+}
+
+TEST_F(EvalCliTest, UnlabelledFoldersGiveFitStatisticsOnly) {
+  const std::string data = HandMadeDataset(2);
+  fs::remove_all(data + "/labels");
+  const test::Outcome run =
+      Floorbench("eval --dataset " + data + "/depth --method a2 --out " + Path("r"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("no labels"), std::string::npos);
+  const Json m = Json::parse(test::Slurp(Path("r/metrics.json")));
+  EXPECT_FALSE(m["labelled"].get<bool>());
+  EXPECT_FALSE(fs::exists(Path("r/roc.csv")));
+  EXPECT_EQ(ReadCsv(Path("r/per_frame.csv")).size(), 2u);
+}
+
+TEST_F(EvalCliTest, BadInputs) {
+  const std::string data = HandMadeDataset(2);
+  ExpectBadInput(Floorbench("eval --dataset " + data + " --method a1 --out " + Path("a")),
+                 "ground_only");
+  ExpectBadInput(Floorbench("eval --dataset " + data +
+                            " --method a2 --thresholds 0.1:0.05:0.01 "
+                            "--out " +
+                            Path("b")),
+                 "--thresholds");
+  fs::remove(data + "/labels/000001.png");
+  ExpectBadInput(Floorbench("eval --dataset " + data + " --method a2 --out " + Path("c")),
+                 "000001.png");
+  ExpectBadInput(
+      Floorbench("eval --dataset " + Path("nowhere") + " --method a2 --out " + Path("d")),
+      "nowhere");
+  for (const char* out : {"a", "b", "c", "d"}) EXPECT_FALSE(fs::exists(Path(out))) << out;
+}
+
+}  // namespace
+}  // namespace floorbench
