@@ -149,5 +149,32 @@ TEST_F(EvalCliTest, BadInputs) {
   for (const char* out : {"a", "b", "c", "d"}) EXPECT_FALSE(fs::exists(Path(out))) << out;
 }
 
+// The whole experiment on a sliver of each dataset: evaluations, figures, report.md, index.html.
+TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
+  const test::Outcome run =
+      Floorbench("experiment paper --frames 1 --scale 0.25 --out " + Path("paper"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  for (const char* file : {"report.md", "index.html", "experiment.json", "fig2a_roc_dataset2.png",
+                           "fig2b_accuracy_dataset2.png", "fig2c_a2_per_frame_dataset2.png",
+                           "roll_a2_a3_dataset3.png", "eval/dataset3_a3/metrics.json"}) {
+    EXPECT_TRUE(fs::exists(Path("paper/") + file)) << file;
+  }
+  EXPECT_FALSE(fs::exists(Path("paper/eval/dataset4_a1")));  // no single reference for dataset 4
+  const std::string report = test::Slurp(Path("paper/report.md"));
+  for (const char* claim : {"A2 is better than V-disparity", "V-disparity is better than A1",
+                            "A3's roll compensation beats A2"}) {
+    EXPECT_NE(report.find(claim), std::string::npos) << claim;
+  }
+  EXPECT_NE(report.find("| dataset3 | A3"), std::string::npos);
+  // A second run reuses the rendered datasets.
+  const test::Outcome again =
+      Floorbench("experiment paper --frames 1 --scale 0.25 --out " + Path("paper"));
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("reusing"), std::string::npos);
+  fs::create_directories(Path("other"));
+  WriteText("other/x.txt", "mine");
+  ExpectBadInput(Floorbench("experiment paper --out " + Path("other")), "other");
+}
+
 }  // namespace
 }  // namespace floorbench

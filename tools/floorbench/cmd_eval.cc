@@ -74,7 +74,7 @@ Dataset OpenDataset(const EvalArgs& args) {
 std::vector<double> DefaultGrid(Method method) {
   switch (method) {
     case Method::kVDisparity:
-      return ParseThresholdGrid("0.25:8:0.25", "default grid");  // px of disparity
+      return ParseThresholdGrid("0.05:3:0.05", "default grid");  // px of disparity
     case Method::kPlane:
       return ParseThresholdGrid("0.005:0.15:0.005", "default grid");  // m of height
     default:

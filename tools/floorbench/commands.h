@@ -66,6 +66,13 @@ struct EvalArgs {
 };
 int RunEval(const EvalArgs& args);
 
+struct ExperimentArgs {
+  std::string name, out = "paper_report", data, scenes;
+  int frames = 0;      // > 0: at most this many frames per shot
+  double scale = 1.0;  // image size factor
+};
+int RunExperiment(const ExperimentArgs& args);
+
 struct DemoArgs {
   std::string out = "demo_out";
   int repeats = 20;

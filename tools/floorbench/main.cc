@@ -86,6 +86,21 @@ int main(int argc, char** argv) {
                        "PNG counts per metre (default 1000; 5000 for TUM folders)");
   eval_cmd->add_option("--out", eval.out, "New report folder")->required();
 
+  ExperimentArgs experiment;
+  CLI::App* experiment_cmd = app.add_subcommand(
+      "experiment", "Reproduce a paper's experiments on the recipe datasets, with a report");
+  experiment_cmd->add_option("name", experiment.name, "paper (the depth paper's section 3)")
+      ->required()
+      ->check(CLI::IsMember({"paper"}));
+  experiment_cmd->add_option("--out", experiment.out, "Report folder")->capture_default_str();
+  experiment_cmd->add_option("--data", experiment.data,
+                             "Where the datasets are rendered or reused (default OUT/data)");
+  experiment_cmd->add_option("--frames", experiment.frames,
+                             "At most this many frames per shot (0 = all; quick looks)");
+  experiment_cmd->add_option("--scale", experiment.scale, "Image size factor")
+      ->capture_default_str();
+  experiment_cmd->add_option("--scenes", experiment.scenes, "Scenes folder (see dataset)");
+
   DatasetArgs dataset;
   CLI::App* dataset_cmd =
       app.add_subcommand("dataset", "Render the bundled dataset recipes (scenes/recipes)");
@@ -182,6 +197,7 @@ int main(int argc, char** argv) {
     if (*segment_cmd) return RunSegment(segment);
     if (*scenegen_cmd) return RunScenegen(scenegen);
     if (*eval_cmd) return RunEval(eval);
+    if (*experiment_cmd) return RunExperiment(experiment);
     if (*dataset_list) return RunDatasetList(dataset);
     if (*dataset_make) return RunDatasetMake(dataset);
     if (*preview_cmd) return RunPreview(preview);
