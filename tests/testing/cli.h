@@ -3,10 +3,13 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "tests/testing/temp_dir_test.h"
 
 namespace floorbench::test {
 
@@ -33,5 +36,21 @@ inline Outcome RunCommand(const std::string& binary, const std::string& args,
   run.err = Slurp(err);
   return run;
 }
+
+#ifdef FLOORBENCH_BIN
+// A fresh folder per test and the built binary (FLOORBENCH_BIN) to run in it.
+class CliTestBase : public TempDirTest {
+ protected:
+  Outcome Floorbench(const std::string& args) const {
+    return RunCommand(FLOORBENCH_BIN, args, dir_.string());
+  }
+  // Exit code 2 and one error line that mentions `what`.
+  static void ExpectBadInput(const Outcome& run, const std::string& what) {
+    EXPECT_EQ(run.code, 2) << run.err;
+    EXPECT_NE(run.err.find(what), std::string::npos) << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  }
+};
+#endif
 
 }  // namespace floorbench::test

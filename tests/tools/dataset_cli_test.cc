@@ -20,17 +20,7 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 const std::string kScenes = FLOORBENCH_SCENES_DIR;
 
-class DatasetCliTest : public test::TempDirTest {
- protected:
-  test::Outcome Floorbench(const std::string& args) const {
-    return test::RunCommand(FLOORBENCH_BIN, args, dir_.string());
-  }
-  void ExpectBadInput(const test::Outcome& run, const std::string& what) const {
-    EXPECT_EQ(run.code, 2) << run.err;
-    EXPECT_NE(run.err.find(what), std::string::npos) << run.err;
-    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
-  }
-};
+using DatasetCliTest = test::CliTestBase;
 
 TEST_F(DatasetCliTest, ListsEveryRecipe) {
   const test::Outcome run = Floorbench("dataset list");

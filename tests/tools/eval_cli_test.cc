@@ -22,17 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-class EvalCliTest : public test::TempDirTest {
+class EvalCliTest : public test::CliTestBase {
  protected:
-  test::Outcome Floorbench(const std::string& args) const {
-    return test::RunCommand(FLOORBENCH_BIN, args, dir_.string());
-  }
-  void ExpectBadInput(const test::Outcome& run, const std::string& what) const {
-    EXPECT_EQ(run.code, 2) << run.err;
-    EXPECT_NE(run.err.find(what), std::string::npos) << run.err;
-    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
-  }
-
   // Exact floor frames (the plane method labels every pixel ground) with truth labels in which
   // a 20 x 10 block per frame is called obstacle: exactly 200 false positives a frame.
   std::string HandMadeDataset(int frames) const {
