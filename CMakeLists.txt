@@ -36,6 +36,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(TBB REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 include(cmake/FloorbenchHelpers.cmake)
 

@@ -1,5 +1,8 @@
 #include "core/overlay.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace floorbench {
@@ -47,6 +50,49 @@ cv::Mat3b RenderOverlay(const DepthImage& depth, const LabelImage& labels, doubl
       for (int i = 0; i < 3; ++i) {
         out(r, c)[i] =
             cv::saturate_cast<std::uint8_t>(alpha * color[i] + (1 - alpha) * base(r, c)[i]);
+      }
+    }
+  }
+  return out;
+}
+
+cv::Mat3b PaintLabelsOnRgb(const cv::Mat3b& rgb, const CameraIntrinsics& rgb_k,
+                           const LabelImage& labels, const DepthImage& depth,
+                           const CameraIntrinsics& depth_k, const Eigen::Isometry3d& rgb_from_depth,
+                           double alpha) {
+  cv::Mat1f nearest(rgb.size(), std::numeric_limits<float>::infinity());
+  cv::Mat1b painted(rgb.size(), std::uint8_t{0});
+  // The colour camera's pixels are larger or smaller than the depth camera's: splat to cover.
+  const int radius = std::max(0, static_cast<int>(std::ceil(rgb_k.fx / depth_k.fx)) - 1);
+  for (int v = 0; v < depth.rows; ++v) {
+    for (int u = 0; u < depth.cols; ++u) {
+      const float z = depth(v, u);
+      if (!(z > 0) || labels(v, u) == 0 || labels(v, u) > 3) continue;
+      const Eigen::Vector3d p_in_rgb = rgb_from_depth * (depth_k.Ray(u, v) * z);
+      if (!(p_in_rgb.z() > 0)) continue;
+      const Eigen::Vector2d px = rgb_k.Project(p_in_rgb);
+      const int cu = static_cast<int>(std::lround(px.x())),
+                cv_ = static_cast<int>(std::lround(px.y()));
+      for (int dv = -radius; dv <= radius; ++dv) {
+        for (int du = -radius; du <= radius; ++du) {
+          const int x = cu + du, y = cv_ + dv;
+          if (x < 0 || y < 0 || x >= rgb.cols || y >= rgb.rows) continue;
+          const auto depth_here = static_cast<float>(p_in_rgb.z());
+          if (depth_here >= nearest(y, x)) continue;
+          nearest(y, x) = depth_here;
+          painted(y, x) = labels(v, u);
+        }
+      }
+    }
+  }
+  cv::Mat3b out = rgb.clone();
+  for (int y = 0; y < rgb.rows; ++y) {
+    for (int x = 0; x < rgb.cols; ++x) {
+      if (painted(y, x) == 0) continue;
+      const cv::Vec3b color = LabelColor(static_cast<Label>(painted(y, x)));
+      for (int i = 0; i < 3; ++i) {
+        out(y, x)[i] =
+            cv::saturate_cast<std::uint8_t>(alpha * color[i] + (1 - alpha) * rgb(y, x)[i]);
       }
     }
   }

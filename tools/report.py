@@ -242,6 +242,9 @@ def main():
                        "Per-frame accuracy on dataset3 (pitch and roll change)")),
         ("ROC on dataset 3", fig_roc(runs, root, "dataset3")),
     ]
+    if os.path.exists(os.path.join(root, "fig3_dataset4_overlays.jpg")):
+        figures.append(("Dataset 4 frames painted: truth, A2, V-disparity, plane (cf. Fig. 3)",
+                        "fig3_dataset4_overlays.jpg"))
     verdicts = claims(runs)
     header, rows = table(runs, experiment)
     rej_header, rej_rows = rejection_rows(runs)

@@ -12,3 +12,7 @@ add_dependencies(test_tools_dataset_cli floorbench)
 floorbench_add_test(tools eval_cli SOURCES eval_cli_test.cc DEPS floorbench_core)
 target_compile_definitions(test_tools_eval_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
 add_dependencies(test_tools_eval_cli floorbench)
+floorbench_add_test(tools sweep_cli SOURCES sweep_cli_test.cc DEPS floorbench_core SQLite::SQLite3)
+target_compile_definitions(test_tools_sweep_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
+  FLOORBENCH_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+add_dependencies(test_tools_sweep_cli floorbench)

@@ -145,9 +145,10 @@ TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
   const test::Outcome run =
       Floorbench("experiment paper --frames 1 --scale 0.25 --out " + Path("paper"));
   ASSERT_EQ(run.code, 0) << run.err;
-  for (const char* file : {"report.md", "index.html", "experiment.json", "fig2a_roc_dataset2.png",
-                           "fig2b_accuracy_dataset2.png", "fig2c_a2_per_frame_dataset2.png",
-                           "roll_a2_a3_dataset3.png", "eval/dataset3_a3/metrics.json"}) {
+  for (const char* file :
+       {"report.md", "index.html", "experiment.json", "fig2a_roc_dataset2.png",
+        "fig2b_accuracy_dataset2.png", "fig2c_a2_per_frame_dataset2.png", "roll_a2_a3_dataset3.png",
+        "fig3_dataset4_overlays.jpg", "eval/dataset3_a3/metrics.json"}) {
     EXPECT_TRUE(fs::exists(Path("paper/") + file)) << file;
   }
   EXPECT_FALSE(fs::exists(Path("paper/eval/dataset4_a1")));  // no single reference for dataset 4

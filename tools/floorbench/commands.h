@@ -73,6 +73,12 @@ struct ExperimentArgs {
 };
 int RunExperiment(const ExperimentArgs& args);
 
+struct SweepArgs {
+  std::string spec, db, scenes;
+  int max_cells = 0;  // > 0: stop after this many rendering cells (the rest resume later)
+};
+int RunSweep(const SweepArgs& args);
+
 struct DemoArgs {
   std::string out = "demo_out";
   int repeats = 20;

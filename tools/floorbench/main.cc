@@ -101,6 +101,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   experiment_cmd->add_option("--scenes", experiment.scenes, "Scenes folder (see dataset)");
 
+  SweepArgs sweep;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "Sensitivity sweep: render, segment and score a grid of cells into SQLite");
+  sweep_cmd->add_option("spec", sweep.spec, "Sweep spec JSON (docs/experiments.md)")->required();
+  sweep_cmd->add_option("--db", sweep.db, "SQLite database (default: the spec's name .sqlite)");
+  sweep_cmd->add_option("--max-cells", sweep.max_cells,
+                        "Stop after this many rendering cells (a later run resumes)");
+  sweep_cmd->add_option("--scenes", sweep.scenes, "Scenes folder (see dataset)");
+
   DatasetArgs dataset;
   CLI::App* dataset_cmd =
       app.add_subcommand("dataset", "Render the bundled dataset recipes (scenes/recipes)");
@@ -198,6 +207,7 @@ int main(int argc, char** argv) {
     if (*scenegen_cmd) return RunScenegen(scenegen);
     if (*eval_cmd) return RunEval(eval);
     if (*experiment_cmd) return RunExperiment(experiment);
+    if (*sweep_cmd) return RunSweep(sweep);
     if (*dataset_list) return RunDatasetList(dataset);
     if (*dataset_make) return RunDatasetMake(dataset);
     if (*preview_cmd) return RunPreview(preview);

@@ -1,0 +1,147 @@
+#include "tools/floorbench/sweep_db.h"
+
+#include <sqlite3.h>
+
+#include "core/types.h"
+
+namespace floorbench::cli {
+namespace {
+
+constexpr const char* kSchema = R"(
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS cells (cell INTEGER PRIMARY KEY, finished TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS results (
+  cell INTEGER NOT NULL, frame INTEGER NOT NULL,
+  scene TEXT, obstacles INTEGER, height_m REAL, pitch_deg REAL, roll_deg REAL, noise_scale REAL,
+  method TEXT, threshold REAL, default_threshold INTEGER,
+  accuracy REAL, precision REAL, recall REAL, f1 REAL, iou REAL,
+  tp INTEGER, fp INTEGER, fn INTEGER, tn INTEGER,
+  fit_rms REAL, reliable INTEGER, status TEXT, ms REAL,
+  PRIMARY KEY (cell, frame));
+)";
+
+// Binds and steps one prepared statement; finalizes it whatever happens.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql, const std::string& path) : path_(path) {
+    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK) {
+      throw InputError(path + ": " + sqlite3_errmsg(db));
+    }
+  }
+  ~Statement() { sqlite3_finalize(s_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  sqlite3_stmt* get() { return s_; }
+  void Run(sqlite3* db) {
+    if (sqlite3_step(s_) != SQLITE_DONE) throw InputError(path_ + ": " + sqlite3_errmsg(db));
+    sqlite3_reset(s_);
+    sqlite3_clear_bindings(s_);
+  }
+
+ private:
+  sqlite3_stmt* s_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace
+
+SweepDatabase::SweepDatabase(const std::string& path, const std::string& spec_json) : path_(path) {
+  if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) {
+    const std::string message = db_ != nullptr ? sqlite3_errmsg(db_) : "cannot open";
+    sqlite3_close(db_);
+    throw InputError(path + ": " + message);
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  try {
+    Exec(kSchema);
+    Statement find(db_, "SELECT value FROM meta WHERE key = 'spec'", path_);
+    if (sqlite3_step(find.get()) == SQLITE_ROW) {
+      const auto* stored = reinterpret_cast<const char*>(sqlite3_column_text(find.get(), 0));
+      if (stored == nullptr || spec_json != stored) {
+        throw InputError(path + ": holds a sweep of another spec (use a new --db to start over)");
+      }
+    } else {
+      Statement put(db_, "INSERT INTO meta (key, value) VALUES ('spec', ?)", path_);
+      sqlite3_bind_text(put.get(), 1, spec_json.c_str(), -1, SQLITE_TRANSIENT);
+      put.Run(db_);
+    }
+  } catch (...) {
+    sqlite3_close(db_);
+    throw;
+  }
+}
+
+SweepDatabase::~SweepDatabase() { sqlite3_close(db_); }
+
+void SweepDatabase::Exec(const std::string& sql) const {
+  char* error = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
+    const std::string message = error != nullptr ? error : "unknown error";
+    sqlite3_free(error);
+    throw InputError(path_ + ": " + message);
+  }
+}
+
+std::set<int> SweepDatabase::DoneCells() const {
+  std::set<int> done;
+  Statement s(db_, "SELECT cell FROM cells", path_);
+  while (sqlite3_step(s.get()) == SQLITE_ROW) done.insert(sqlite3_column_int(s.get(), 0));
+  return done;
+}
+
+void SweepDatabase::Commit(const std::vector<int>& cells, const std::vector<SweepRow>& rows) {
+  Exec("BEGIN IMMEDIATE");
+  try {
+    Statement insert(db_,
+                     "INSERT INTO results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+                     "?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                     path_);
+    for (const SweepRow& r : rows) {
+      sqlite3_stmt* s = insert.get();
+      int i = 0;
+      sqlite3_bind_int(s, ++i, r.cell);
+      sqlite3_bind_int(s, ++i, r.frame);
+      sqlite3_bind_text(s, ++i, r.scene.c_str(), -1, SQLITE_TRANSIENT);
+      if (r.obstacles >= 0) {
+        sqlite3_bind_int(s, ++i, r.obstacles);
+      } else {
+        sqlite3_bind_null(s, ++i);
+      }
+      for (double x : {r.height_m, r.pitch_deg, r.roll_deg, r.noise_scale}) {
+        sqlite3_bind_double(s, ++i, x);
+      }
+      sqlite3_bind_text(s, ++i, r.method.c_str(), -1, SQLITE_TRANSIENT);
+      if (r.default_threshold) {
+        sqlite3_bind_null(s, ++i);
+      } else {
+        sqlite3_bind_double(s, ++i, r.threshold);
+      }
+      sqlite3_bind_int(s, ++i, r.default_threshold ? 1 : 0);
+      // NaN (a frame with nothing scored) is stored as NULL.
+      for (double x : {r.accuracy, r.precision, r.recall, r.f1, r.iou}) {
+        if (x == x) {
+          sqlite3_bind_double(s, ++i, x);
+        } else {
+          sqlite3_bind_null(s, ++i);
+        }
+      }
+      for (long long x : {r.tp, r.fp, r.fn, r.tn}) sqlite3_bind_int64(s, ++i, x);
+      sqlite3_bind_double(s, ++i, r.fit_rms);
+      sqlite3_bind_int(s, ++i, r.reliable ? 1 : 0);
+      sqlite3_bind_text(s, ++i, r.status.c_str(), -1, SQLITE_TRANSIENT);
+      sqlite3_bind_double(s, ++i, r.ms);
+      insert.Run(db_);
+    }
+    Statement done(db_, "INSERT INTO cells VALUES (?, datetime('now'))", path_);
+    for (int cell : cells) {
+      sqlite3_bind_int(done.get(), 1, cell);
+      done.Run(db_);
+    }
+  } catch (...) {
+    Exec("ROLLBACK");
+    throw;
+  }
+  Exec("COMMIT");
+}
+
+}  // namespace floorbench::cli

@@ -1,0 +1,47 @@
+// The results store of floorbench sweep: one SQLite database, one row per cell and frame, so
+// users query it with SQL or pandas, and a killed sweep resumes where it stopped.
+#pragma once
+
+#include <set>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace floorbench::cli {
+
+// What one frame of one cell scored.
+struct SweepRow {
+  int cell = 0, frame = 0;
+  std::string scene, method;
+  int obstacles = -1;  // -1: a named scene
+  double height_m = 0, pitch_deg = 0, roll_deg = 0, noise_scale = 1, threshold = 0;
+  bool default_threshold = true;
+  double accuracy = 0, precision = 0, recall = 0, f1 = 0, iou = 0;
+  long long tp = 0, fp = 0, fn = 0, tn = 0;
+  double fit_rms = 0, ms = 0;
+  bool reliable = false;
+  std::string status;
+};
+
+class SweepDatabase {
+ public:
+  // Opens or creates `path`. A database made by another spec is refused (InputError), so a
+  // resumed sweep never mixes grids.
+  SweepDatabase(const std::string& path, const std::string& spec_json);
+  ~SweepDatabase();
+  SweepDatabase(const SweepDatabase&) = delete;
+  SweepDatabase& operator=(const SweepDatabase&) = delete;
+
+  std::set<int> DoneCells() const;
+  // Every row of the given cells and the cells' completion, in one transaction: a cell is
+  // either wholly in the database or not at all.
+  void Commit(const std::vector<int>& cells, const std::vector<SweepRow>& rows);
+
+ private:
+  void Exec(const std::string& sql) const;
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace floorbench::cli

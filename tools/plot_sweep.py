@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Plots a floorbench sweep database: a heatmap over two axes or curves over one, per method.
+
+Usage: /usr/bin/python3 tools/plot_sweep.py DB --x AXIS [--y AXIS] [--metric accuracy] --out PNG
+AXIS is a results column: height_m, pitch_deg, roll_deg, noise_scale, obstacles, threshold.
+Cells are averaged over the frames and over every axis not plotted. Needs python3-matplotlib.
+"""
+import argparse
+import os
+import sqlite3
+import sys
+
+AXES = ["height_m", "pitch_deg", "roll_deg", "noise_scale", "obstacles", "threshold"]
+METRICS = ["accuracy", "precision", "recall", "f1", "iou", "fit_rms", "ms"]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("db")
+    parser.add_argument("--x", required=True, choices=AXES)
+    parser.add_argument("--y", choices=AXES)
+    parser.add_argument("--metric", default="accuracy", choices=METRICS)
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args()
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        sys.stderr.write("plot_sweep.py: needs matplotlib (Debian: python3-matplotlib; run with "
+                         "/usr/bin/python3)\n")
+        return 2
+    if not os.path.isfile(args.db):
+        sys.stderr.write("plot_sweep.py: %s: no such database\n" % args.db)
+        return 2
+    db = sqlite3.connect(args.db)
+    axes = [args.x] + ([args.y] if args.y else [])
+    query = ("SELECT method, %s, AVG(%s) FROM results GROUP BY method, %s ORDER BY method, %s" %
+             (", ".join(axes), args.metric, ", ".join(axes), ", ".join(axes)))
+    try:
+        rows = db.execute(query).fetchall()
+    except sqlite3.Error as e:
+        sys.stderr.write("plot_sweep.py: %s: %s\n" % (args.db, e))
+        return 2
+    if not rows:
+        sys.stderr.write("plot_sweep.py: %s: no results yet\n" % args.db)
+        return 2
+    methods = sorted({r[0] for r in rows})
+    scale = 100 if args.metric in ("accuracy", "precision", "recall", "f1", "iou") else 1
+    unit = " (%)" if scale == 100 else ""
+    if not args.y:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for m in methods:
+            points = [(r[1], r[2]) for r in rows if r[0] == m and r[1] is not None]
+            ax.plot([p[0] for p in points], [scale * p[1] for p in points], marker="o", label=m)
+        ax.set_xlabel(args.x)
+        ax.set_ylabel(args.metric + unit)
+        ax.grid(alpha=0.3)
+        ax.legend()
+    else:
+        fig, grid = plt.subplots(1, len(methods), figsize=(4.2 * len(methods), 3.8), squeeze=False)
+        for ax, m in zip(grid[0], methods):
+            mine = [r for r in rows if r[0] == m]
+            xs = sorted({r[1] for r in mine if r[1] is not None})
+            ys = sorted({r[2] for r in mine if r[2] is not None})
+            value = {(r[1], r[2]): r[3] for r in mine}
+            image = [[scale * value[(x, y)] if value.get((x, y)) is not None else float("nan")
+                      for x in xs] for y in ys]
+            shown = ax.imshow(image, origin="lower", aspect="auto", cmap="viridis")
+            ax.set_xticks(range(len(xs)), ["%g" % x for x in xs])
+            ax.set_yticks(range(len(ys)), ["%g" % y for y in ys])
+            for j, row in enumerate(image):
+                for i, v in enumerate(row):
+                    ax.text(i, j, "%.1f" % v, ha="center", va="center", fontsize=7, color="w")
+            ax.set_xlabel(args.x)
+            ax.set_ylabel(args.y)
+            ax.set_title(m)
+            fig.colorbar(shown, ax=ax, label=args.metric + unit)
+    fig.suptitle("%s: mean %s" % (os.path.basename(args.db), args.metric))
+    tmp = args.out + ".tmp.png"
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    os.replace(tmp, args.out)
+    print("wrote", args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
