@@ -58,7 +58,11 @@ def main():
         ax.grid(alpha=0.3)
         ax.legend()
     else:
-        fig, grid = plt.subplots(1, len(methods), figsize=(4.2 * len(methods), 3.8), squeeze=False)
+        fig, grid = plt.subplots(1, len(methods), figsize=(3.8 * len(methods) + 1, 3.8),
+                                 squeeze=False, constrained_layout=True)
+        # One colour scale for every method, so the panels compare.
+        values = [scale * r[3] for r in rows if r[3] is not None]
+        low, high = min(values), max(values)
         for ax, m in zip(grid[0], methods):
             mine = [r for r in rows if r[0] == m]
             xs = sorted({r[1] for r in mine if r[1] is not None})
@@ -66,19 +70,22 @@ def main():
             value = {(r[1], r[2]): r[3] for r in mine}
             image = [[scale * value[(x, y)] if value.get((x, y)) is not None else float("nan")
                       for x in xs] for y in ys]
-            shown = ax.imshow(image, origin="lower", aspect="auto", cmap="viridis")
+            shown = ax.imshow(image, origin="lower", aspect="auto", cmap="viridis", vmin=low,
+                              vmax=high)
             ax.set_xticks(range(len(xs)), ["%g" % x for x in xs])
             ax.set_yticks(range(len(ys)), ["%g" % y for y in ys])
             for j, row in enumerate(image):
                 for i, v in enumerate(row):
-                    ax.text(i, j, "%.1f" % v, ha="center", va="center", fontsize=7, color="w")
+                    bright = high > low and (v - low) / (high - low) > 0.6
+                    ax.text(i, j, "%.1f" % v, ha="center", va="center", fontsize=7,
+                            color="k" if bright else "w")
             ax.set_xlabel(args.x)
             ax.set_ylabel(args.y)
             ax.set_title(m)
-            fig.colorbar(shown, ax=ax, label=args.metric + unit)
+        fig.colorbar(shown, ax=list(grid[0]), label=args.metric + unit)
     fig.suptitle("%s: mean %s" % (os.path.basename(args.db), args.metric))
     tmp = args.out + ".tmp.png"
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    fig.savefig(tmp, dpi=110)
     os.replace(tmp, args.out)
     print("wrote", args.out)
     return 0
