@@ -108,6 +108,7 @@ std::string Python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3
 
 int RunExperiment(const ExperimentArgs& args) {
   if (args.name != "paper") throw InputError("experiment: only 'paper' is defined");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // our lines and the report script's, in order
   const fs::path out(args.out);
   if (fs::exists(out) && !fs::is_empty(out) && !fs::is_regular_file(out / "experiment.json")) {
     throw InputError(args.out + ": exists and holds something else (choose a new folder)");
