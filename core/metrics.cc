@@ -35,14 +35,26 @@ LabelScore ScoreLabels(const LabelImage& predicted, const LabelImage& truth) {
   if (predicted.size() != truth.size()) {
     throw std::invalid_argument("ScoreLabels: predicted and truth differ in size");
   }
-  LabelScore score;
+  // Branch-free: four interleaved 16-bin histograms of (truth, predicted), so random labels
+  // cost what coherent ones do; values above 3 count as 0 (not scored).
+  std::int64_t bins[4][16] = {};
+  auto index = [](std::uint8_t t, std::uint8_t p) {
+    return ((t <= 3 ? t : 0) << 2) | (p <= 3 ? p : 0);
+  };
   for (int r = 0; r < predicted.rows; ++r) {
     const std::uint8_t* p = predicted.ptr<std::uint8_t>(r);
     const std::uint8_t* t = truth.ptr<std::uint8_t>(r);
-    for (int c = 0; c < predicted.cols; ++c) {
-      if (p[c] == 0 || t[c] == 0 || p[c] > 3 || t[c] > 3) continue;
-      ++score.confusion[t[c]][p[c]];
-      ++score.scored;
+    int c = 0;
+    for (; c + 4 <= predicted.cols; c += 4) {
+      for (int k = 0; k < 4; ++k) ++bins[k][index(t[c + k], p[c + k])];
+    }
+    for (; c < predicted.cols; ++c) ++bins[0][index(t[c], p[c])];
+  }
+  LabelScore score;
+  for (int tl = 1; tl <= 3; ++tl) {
+    for (int pl = 1; pl <= 3; ++pl) {
+      for (const auto& b : bins) score.confusion[tl][pl] += b[(tl << 2) | pl];
+      score.scored += score.confusion[tl][pl];
     }
   }
   return score;

@@ -1,2 +1,3 @@
 floorbench_add_benchmark(depth_detectors SOURCES bench_depth_detectors.cc DEPS floorbench_core)
 floorbench_add_benchmark(raycaster SOURCES bench_raycaster.cc DEPS floorbench_sim)
+floorbench_add_benchmark(evaluation SOURCES bench_evaluation.cc DEPS floorbench_core)
