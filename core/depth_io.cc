@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -30,10 +31,14 @@ std::string TempPathFor(const std::string& path) {
 
 cv::Mat ReadRaw(const std::string& path) {
   // OpenCV reads EXR only when asked to (CVE-driven default); the flag is read once, lazily.
-  ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  static std::once_flag exr_flag;
+  std::call_once(exr_flag, [] { ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0); });
   cv::Mat raw;
   // libpng and OpenEXR print their own diagnostics on stderr; the InputError below says it once,
-  // with the file's name, so theirs are silenced for the call.
+  // with the file's name, so theirs are silenced for the call. stderr is the process's: one
+  // reader at a time, or a thread restores another's /dev/null for good.
+  static std::mutex stderr_mutex;
+  const std::lock_guard<std::mutex> lock(stderr_mutex);
   std::fflush(stderr);
   const int saved = ::dup(STDERR_FILENO);
   const int null_fd = ::open("/dev/null", O_WRONLY);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/types.h"
 
@@ -13,14 +14,17 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 double ParseNumber(const std::string& text, const std::string& what) {
+  // Plain decimals only: no spaces, hex or infinities.
+  const bool plain =
+      !text.empty() && text.find_first_not_of("0123456789.eE+-") == std::string::npos;
   std::size_t used = 0;
   double value = 0;
   try {
-    value = std::stod(text, &used);
+    if (plain) value = std::stod(text, &used);
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size() || !std::isfinite(value)) {
+  if (!plain || used == 0 || used != text.size() || !std::isfinite(value)) {
     throw InputError(what + ": '" + text + "' is not a number");
   }
   return value;
@@ -35,6 +39,13 @@ double ThresholdScore::FalsePositiveRate() const {
 
 double ThresholdScore::MeanFrameAccuracy() const {
   return MeanWhere(frame_accuracy, std::vector<bool>(frame_accuracy.size(), true));
+}
+
+LabelImage LabelsForScoring(const SegmentationResult& result, const DepthImage& depth) {
+  if (result.ok()) return result.labels;
+  LabelImage no_ground(depth.size(), ToByte(Label::kInvalid));
+  no_ground.setTo(ToByte(Label::kObstacle), depth > 0.f);
+  return no_ground;
 }
 
 RocSummary SummarizeRoc(const std::vector<ThresholdScore>& scores) {
@@ -57,6 +68,11 @@ RocSummary SummarizeRoc(const std::vector<ThresholdScore>& scores) {
     summary.auc +=
         (curve[i].first - curve[i - 1].first) * (curve[i].second + curve[i - 1].second) / 2.0;
   }
+  // Without positives or without negatives one of the rates does not exist, nor does the area.
+  const bool both_classes =
+      !scores.empty() && scores[0].pooled.TruePositives() + scores[0].pooled.FalseNegatives() > 0 &&
+      scores[0].pooled.FalsePositives() + scores[0].pooled.TrueNegatives() > 0;
+  if (!both_classes) summary.auc = kNaN;
   return summary;
 }
 
@@ -66,17 +82,22 @@ std::vector<double> ParseThresholdGrid(const std::string& text, const std::strin
     std::vector<std::string> parts;
     std::stringstream in(text);
     for (std::string part; std::getline(in, part, ':');) parts.push_back(part);
-    if (parts.size() != 3) throw InputError(what + ": a range is START:STOP:STEP");
+    if (parts.size() != 3 || text.back() == ':') {
+      throw InputError(what + ": a range is START:STOP:STEP");
+    }
     const double start = ParseNumber(parts[0], what), stop = ParseNumber(parts[1], what),
                  step = ParseNumber(parts[2], what);
-    if (!(step > 0) || stop < start || (stop - start) / step > 10000) {
-      throw InputError(what + ": need START <= STOP and STEP > 0, at most 10000 steps");
+    if (!(step > 0) || stop < start || (stop - start) / step >= 10000) {
+      throw InputError(what + ": need START <= STOP and STEP > 0, at most 10000 values");
     }
     const auto count = static_cast<int>(std::floor((stop - start) / step + 1e-9));
     for (int i = 0; i <= count; ++i) grid.push_back(start + i * step);
+    // 0.1 + 2 * 0.1 is 0.30000000000000004: the last value is STOP when it means to be.
+    if (std::abs(grid.back() - stop) < 1e-9 * step) grid.back() = stop;
   } else {
     std::stringstream in(text);
     for (std::string part; std::getline(in, part, ',');) grid.push_back(ParseNumber(part, what));
+    if (!text.empty() && text.back() == ',') throw InputError(what + ": a trailing comma");
   }
   if (grid.empty()) throw InputError(what + ": no thresholds");
   for (double t : grid) {
@@ -102,13 +123,15 @@ double PearsonCorrelation(const std::vector<double>& x, const std::vector<double
     syy += (y[i] - my) * (y[i] - my);
     sxy += (x[i] - mx) * (y[i] - my);
   }
-  // Rounding leaves a constant series a tiny spread; call it none.
-  const double tiny = 1e-24 * n;
-  return sxx > tiny * (1 + mx * mx) && syy > tiny * (1 + my * my) ? sxy / std::sqrt(sxx * syy)
-                                                                  : kNaN;
+  // Rounding leaves a constant series a spread of order 1e-32 of its square: call that none.
+  const double relative = 1e-20 * n;
+  return sxx > relative * mx * mx && syy > relative * my * my && sxx > 0 && syy > 0
+             ? sxy / std::sqrt(sxx * syy)
+             : kNaN;
 }
 
 double MeanWhere(const std::vector<double>& values, const std::vector<bool>& keep) {
+  if (values.size() != keep.size()) throw std::invalid_argument("MeanWhere: lengths differ");
   double sum = 0;
   int n = 0;
   for (std::size_t i = 0; i < values.size() && i < keep.size(); ++i) {

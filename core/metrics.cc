@@ -1,11 +1,13 @@
 #include "core/metrics.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace floorbench {
 namespace {
 constexpr int kG = 1;
-double Ratio(double num, double den) { return den > 0 ? num / den : 0.0; }
+// A rate with nothing to count does not exist: NaN (JSON null), not 0.
+double Ratio(double num, double den) { return den > 0 ? num / den : std::nan(""); }
 }  // namespace
 
 std::int64_t LabelScore::TruePositives() const { return confusion[kG][kG]; }

@@ -42,8 +42,11 @@ def main():
     except sqlite3.Error as e:
         sys.stderr.write("plot_sweep.py: %s: %s\n" % (args.db, e))
         return 2
+    # Groups where every frame failed average to NULL; an axis the sweep did not vary is NULL.
+    rows = [r for r in rows if r[-1] is not None and all(v is not None for v in r[1:-1])]
     if not rows:
-        sys.stderr.write("plot_sweep.py: %s: no results yet\n" % args.db)
+        sys.stderr.write("plot_sweep.py: %s: no %s values over %s\n" %
+                         (args.db, args.metric, " and ".join(axes)))
         return 2
     methods = sorted({r[0] for r in rows})
     scale = 100 if args.metric in ("accuracy", "precision", "recall", "f1", "iou") else 1
@@ -51,7 +54,7 @@ def main():
     if not args.y:
         fig, ax = plt.subplots(figsize=(6, 4))
         for m in methods:
-            points = [(r[1], r[2]) for r in rows if r[0] == m and r[1] is not None]
+            points = [(r[1], r[2]) for r in rows if r[0] == m]
             ax.plot([p[0] for p in points], [scale * p[1] for p in points], marker="o", label=m)
         ax.set_xlabel(args.x)
         ax.set_ylabel(args.metric + unit)
@@ -84,8 +87,11 @@ def main():
             ax.set_title(m)
         fig.colorbar(shown, ax=list(grid[0]), label=args.metric + unit)
     fig.suptitle("%s: mean %s" % (os.path.basename(args.db), args.metric))
-    tmp = args.out + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
+    # Written beside the target under a hidden name, in the target's format, then renamed.
+    extension = os.path.splitext(args.out)[1].lstrip(".").lower() or "png"
+    tmp = os.path.join(os.path.dirname(args.out) or ".",
+                       "." + os.path.basename(args.out) + ".tmp." + extension)
+    fig.savefig(tmp, dpi=110, format=extension)
     os.replace(tmp, args.out)
     print("wrote", args.out)
     return 0

@@ -28,6 +28,11 @@ STYLE = {"a1": ("tab:blue", "-"), "a2": ("tab:red", "-"), "a3": ("tab:orange", "
          "vdisp": ("tab:green", "-"), "plane": ("tab:purple", ":")}
 
 
+def fmt(value, pattern="%.3f", scale=1.0):
+    """A number for the tables; an em dash where it does not exist (JSON null)."""
+    return "—" if value is None else pattern % (scale * value)
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
@@ -42,9 +47,11 @@ def read_csv(path):
 def load(root):
     with open(os.path.join(root, "experiment.json")) as f:
         experiment = json.load(f)
+    if not experiment.get("complete", False):
+        raise ValueError("the experiment has not finished (run it again to resume)")
     runs = {}
     for run in experiment["runs"]:
-        folder = run["report"]
+        folder = os.path.join(root, run["report"])  # relative to the report folder
         with open(os.path.join(folder, "metrics.json")) as f:
             metrics = json.load(f)
         entry = {"metrics": metrics, "per_frame": read_csv(os.path.join(folder, "per_frame.csv"))}
@@ -65,24 +72,27 @@ def save(fig, root, name):
 
 def fig_roc(runs, root, dataset):
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    widest = 0.0  # the largest FPR drawn
+    widest, lowest = 0.0, 1.0  # the FPR and TPR range the best thresholds need
     for method in ["vdisp", "a1", "a2", "a3", "plane"]:
         run = runs.get((dataset, method))
         if not run or "roc" not in run:
             continue
         roc = run["roc"]
         points = sorted(zip(roc["fpr"], roc["tpr"]))
-        widest = max([widest] + [p[0] for p in points])
+        best = run["metrics"].get("best_threshold")
+        for t, fpr, tpr in zip(roc["threshold"], roc["fpr"], roc["tpr"]):
+            if t == best:
+                widest, lowest = max(widest, fpr), min(lowest, tpr)
         color, line = STYLE[method]
         ax.plot([0] + [p[0] for p in points] + [1], [0] + [p[1] for p in points] + [1],
                 line, color=color, marker=".",
-                label="%s (AUC %.3f)" % (NAMES[method], run["metrics"]["auc"]))
-    ax.set_xlabel("false positive rate (not-ground called ground; up to 0.25 shown)")
+                label="%s (AUC %s)" % (NAMES[method], fmt(run["metrics"]["auc"])))
+    ax.set_xlabel("false positive rate (not-ground called ground)")
     ax.set_ylabel("true positive rate (ground found)")
     ax.set_title("ROC on %s (cf. the paper's Fig. 2a)" % dataset)
-    # Good detectors live at small FPR: show that end (the AUCs cover the whole curve).
-    ax.set_xlim(0, min(0.25, max(0.05, 1.2 * widest)))
-    ax.set_ylim(0.5, 1.0)
+    # Good detectors live at small FPR: show that end, widened until every best point shows.
+    ax.set_xlim(0, min(1.0, max(0.05, 0.25 if widest < 0.2 else 1.25 * widest)))
+    ax.set_ylim(max(0.0, min(0.5, lowest - 0.05)), 1.0)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="lower right")
     return save(fig, root, "fig2a_roc_%s.png" % dataset)
@@ -142,7 +152,7 @@ def claims(runs):
 
     def acc(dataset, method):
         best = get(dataset, method, "best")
-        return None if best is None else 100 * best["accuracy"]
+        return None if best is None or best["accuracy"] is None else 100 * best["accuracy"]
 
     out = []
     def compare(text, dataset, better, worse):
@@ -173,13 +183,13 @@ def table(runs, experiment):
             if not run or not run["metrics"].get("labelled"):
                 continue
             m = run["metrics"]
-            rows.append([dataset, NAMES[method], "%.3f" % m["auc"],
+            rows.append([dataset, NAMES[method], fmt(m["auc"]),
                          "%g %s" % (m["best_threshold"], m["threshold_unit"]),
-                         "%.2f" % (100 * m["best"]["accuracy"]), "%.3f" % m["best"]["f1"],
-                         "%.3f" % m["best"]["iou"], "%d" % m["unreliable_frames"],
-                         "%.2f" % m["median_ms"]])
+                         fmt(m["best"]["accuracy"], "%.2f", 100), fmt(m["best"]["f1"]),
+                         fmt(m["best"]["iou"]), "%d" % m["unreliable_frames"],
+                         "%d" % m.get("failed_frames", 0), fmt(m["median_ms"], "%.2f")])
     return ["dataset", "method", "AUC", "best T", "accuracy %", "F1", "IoU", "unreliable",
-            "ms/frame"], rows
+            "failed", "ms/frame"], rows
 
 
 def rejection_rows(runs):
@@ -189,14 +199,14 @@ def rejection_rows(runs):
         if not run or "rejection" not in run["metrics"]:
             continue
         r = run["metrics"]["rejection"]
-        fmt = lambda x: "—" if x is None else "%.2f" % (100 * x)
+        pct = lambda x: fmt(x, "%.2f", 100)
         corr = r["fit_rms_accuracy_correlation"]
-        rows.append([dataset, fmt(r["all_frames_mean_accuracy"]),
-                     "%s (%d rejected)" % (fmt(r["unreliable_flag"]["kept_mean_accuracy"]),
+        rows.append([dataset, pct(r["all_frames_mean_accuracy"]),
+                     "%s (%d rejected)" % (pct(r["unreliable_flag"]["kept_mean_accuracy"]),
                                            r["unreliable_flag"]["rejected"]),
-                     "%s (%d rejected)" % (fmt(r["fit_rms_top_decile"]["kept_mean_accuracy"]),
+                     "%s (%d rejected)" % (pct(r["fit_rms_top_decile"]["kept_mean_accuracy"]),
                                            r["fit_rms_top_decile"]["rejected"]),
-                     "—" if corr is None else "%.2f" % corr])
+                     fmt(corr, "%.2f")])
     return ["dataset", "all frames", "without unreliable", "without top-decile fit RMS",
             "corr(fit RMS, accuracy)"], rows
 

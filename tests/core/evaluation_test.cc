@@ -79,6 +79,30 @@ TEST(Evaluation, RandomScoresGiveAnAucNearAHalf) {
   EXPECT_NEAR(SummarizeRoc(scores).auc, 0.5, 0.02);
 }
 
+TEST(Evaluation, AucNeedsBothClassesAndRatesNeedACount) {
+  EXPECT_TRUE(std::isnan(SummarizeRoc({At(0.1, 30, 0, 20, 0)}).auc));  // no negatives
+  EXPECT_TRUE(std::isnan(SummarizeRoc({At(0.1, 0, 10, 0, 40)}).auc));  // no positives
+  EXPECT_TRUE(std::isnan(SummarizeRoc({}).auc));
+  EXPECT_TRUE(std::isnan(LabelScore{}.Accuracy()));
+  EXPECT_TRUE(std::isnan(At(0.1, 0, 0, 5, 5).pooled.Precision()));  // nothing called ground
+}
+
+TEST(Evaluation, AFailedFrameCountsAsNoGroundWhereThereIsDepth) {
+  SegmentationResult failed;
+  DepthImage depth(2, 3, 1.f);
+  depth(0, 0) = 0.f;
+  MarkFailed(depth, Status::kNoGroundFound, "wall", &failed);
+  const LabelImage scored = LabelsForScoring(failed, depth);
+  EXPECT_EQ(scored(0, 0), ToByte(Label::kInvalid));
+  EXPECT_EQ(cv::countNonZero(scored == ToByte(Label::kObstacle)), 5);
+  LabelImage truth(2, 3, ToByte(Label::kGround));
+  const LabelScore s = ScoreLabels(scored, truth);
+  EXPECT_EQ(s.FalseNegatives(), 5);  // every ground pixel missed
+  SegmentationResult ok;
+  ok.labels = truth;
+  EXPECT_EQ(cv::countNonZero(LabelsForScoring(ok, depth) != truth), 0);
+}
+
 TEST(Evaluation, MeanFrameAccuracySkipsFramesWithoutPixels) {
   ThresholdScore s;
   s.frame_accuracy = {0.9, std::nan(""), 0.7};
@@ -93,8 +117,11 @@ TEST(Evaluation, ThresholdGrids) {
   EXPECT_NEAR(range.back(), 0.05, 1e-12);
   EXPECT_EQ(ParseThresholdGrid("0.02,0.5,3", "--thresholds"), (std::vector<double>{0.02, 0.5, 3}));
   EXPECT_EQ(ParseThresholdGrid("0.1:0.25:0.1", "t").size(), 2u);  // 0.3 would pass the stop
+  EXPECT_EQ(ParseThresholdGrid("0.1:0.3:0.1", "t").back(), 0.3);  // not 0.30000000000000004
+  EXPECT_EQ(ParseThresholdGrid("1:10000:1", "t").size(), 10000u);
   for (const char* bad : {"", "a,b", "0.1:0.05:0.01", "0.1:0.2", "0.1:0.2:0", "0,0.1", "-1",
-                          "0.1:1e9:1e-9", "0.1x"}) {
+                          "0.1:1e9:1e-9", "0.1x", "0.1,0.2,", "1:2:0.1:", " 0.1", "0x1p-3",
+                          "1:10001:1", "inf"}) {
     EXPECT_THROW(ParseThresholdGrid(bad, "--thresholds"), InputError) << bad;
   }
 }
@@ -106,6 +133,7 @@ TEST(Evaluation, PearsonCorrelation) {
   EXPECT_TRUE(std::isnan(PearsonCorrelation({1, 2}, {1, 2})));
   EXPECT_TRUE(std::isnan(PearsonCorrelation({1, 1, 1}, {1, 2, 3})));
   EXPECT_TRUE(std::isnan(PearsonCorrelation({0.013, 0.013, 0.013}, {0.99, 0.98, 0.97})));
+  EXPECT_NEAR(PearsonCorrelation({1e-13, 2e-13, 3e-13}, {1, 2, 3}), 1.0, 1e-9);  // small, not flat
 }
 
 }  // namespace

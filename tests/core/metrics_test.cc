@@ -130,31 +130,31 @@ TEST(ScoreLabels, PerfectPrediction) {
   EXPECT_DOUBLE_EQ(score.LabelAccuracy(), 1.0);
 }
 
-TEST(ScoreLabels, EmptyScoreGivesZeroNotNan) {
+// A rate with nothing to count does not exist: NaN (null in JSON), never a made-up 0.
+TEST(ScoreLabels, EmptyScoreGivesNan) {
   const LabelScore empty;
   for (double x : {empty.Accuracy(), empty.Precision(), empty.Recall(), empty.F1(), empty.IoU(),
                    empty.LabelAccuracy()}) {
-    EXPECT_FALSE(std::isnan(x));
-    EXPECT_EQ(x, 0.0);
+    EXPECT_TRUE(std::isnan(x));
   }
   // Everything predicted invalid, or no truth: nothing scored.
   const LabelImage zeros(4, 4, std::uint8_t{0}), ground(4, 4, std::uint8_t{1});
   for (const LabelScore& s : {ScoreLabels(zeros, ground), ScoreLabels(ground, zeros)}) {
     EXPECT_EQ(s.scored, 0);
     EXPECT_EQ(s.TrueNegatives(), 0);
-    EXPECT_EQ(s.Accuracy(), 0.0);
-    EXPECT_EQ(s.F1(), 0.0);
-    EXPECT_EQ(s.IoU(), 0.0);
+    EXPECT_TRUE(std::isnan(s.Accuracy()));
+    EXPECT_TRUE(std::isnan(s.F1()));
+    EXPECT_TRUE(std::isnan(s.IoU()));
   }
   // No ground anywhere: precision, recall, F1, IoU have empty denominators; accuracy does not.
   const LabelImage obstacles(4, 4, std::uint8_t{2});
   const LabelScore s = ScoreLabels(obstacles, obstacles);
   EXPECT_EQ(s.TrueNegatives(), 16);
   EXPECT_DOUBLE_EQ(s.Accuracy(), 1.0);
-  EXPECT_EQ(s.Precision(), 0.0);
-  EXPECT_EQ(s.Recall(), 0.0);
-  EXPECT_EQ(s.F1(), 0.0);
-  EXPECT_EQ(s.IoU(), 0.0);
+  EXPECT_TRUE(std::isnan(s.Precision()));
+  EXPECT_TRUE(std::isnan(s.Recall()));
+  EXPECT_TRUE(std::isnan(s.F1()));
+  EXPECT_TRUE(std::isnan(s.IoU()));
 }
 
 TEST(ScoreLabels, SizeMismatchThrows) {

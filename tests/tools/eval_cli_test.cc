@@ -122,6 +122,33 @@ TEST_F(EvalCliTest, UnlabelledFoldersGiveFitStatisticsOnly) {
   EXPECT_EQ(ReadCsv(Path("r/per_frame.csv")).size(), 2u);
 }
 
+// A wall-only frame: every detector gives up there, and that must cost it, not vanish.
+TEST_F(EvalCliTest, FailedFramesCountAgainstTheDetector) {
+  const std::string data = HandMadeDataset(1);
+  DepthImage wall(480, 640, 1.5f);
+  WriteDepthPng(wall, data + "/depth/000001.png");
+  cv::imwrite(data + "/labels/000001.png", LabelImage(480, 640, ToByte(Label::kObstacle)));
+  const test::Outcome run =
+      Floorbench("eval --dataset " + data + " --method plane --thresholds 0.02 --out " + Path("r"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const Json m = Json::parse(test::Slurp(Path("r/metrics.json")));
+  EXPECT_EQ(m["failed_frames"].get<int>(), 1);
+  // The wall's pixels are scored (as "no ground": true negatives here), not dropped.
+  EXPECT_EQ(m["confusion_at_best"]["obstacle"]["obstacle"].get<long>(), 640 * 480);
+  EXPECT_EQ(m["best"]["scored_pixels"].get<long>(),
+            m["confusion_at_best"]["ground"]["ground"].get<long>() + 200 + 640 * 480);
+}
+
+TEST_F(EvalCliTest, ErrorsInsideTheParallelLoopStillPrintTheirLine) {
+  const std::string data = HandMadeDataset(4);
+  cv::imwrite(data + "/labels/000002.png", LabelImage(240, 320, ToByte(Label::kGround)));
+  for (int i = 0; i < 3; ++i) {  // a race shows only sometimes
+    ExpectBadInput(Floorbench("eval --dataset " + data + " --method plane --out " +
+                              Path("r" + std::to_string(i))),
+                   "000002.png: size differs");
+  }
+}
+
 TEST_F(EvalCliTest, BadInputs) {
   const std::string data = HandMadeDataset(2);
   ExpectBadInput(Floorbench("eval --dataset " + data + " --method a1 --out " + Path("a")),
@@ -166,6 +193,27 @@ TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
   fs::create_directories(Path("other"));
   WriteText("other/x.txt", "mine");
   ExpectBadInput(Floorbench("experiment paper --out " + Path("other")), "other");
+}
+
+// Interrupted, resumed with other settings, in a folder whose name has a space.
+TEST_F(EvalCliTest, ExperimentResumesAndRefusesForeignData) {
+  const std::string out = "'" + Path("my paper") + "'";
+  ASSERT_EQ(Floorbench("experiment paper --frames 1 --scale 0.25 --out " + out).code, 0);
+  // What a kill leaves: experiment.json still says incomplete.
+  WriteText("my paper/experiment.json", R"({"experiment": "paper", "complete": false})");
+  const test::Outcome again = Floorbench("experiment paper --frames 2 --scale 0.25 --out " + out);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.out.find("re-rendering"), std::string::npos) << again.out;  // other --frames
+  EXPECT_NE(again.out.find("reusing"), std::string::npos) << again.out;       // dataset 4
+  EXPECT_TRUE(Json::parse(test::Slurp(Path("my paper/experiment.json")))["complete"].get<bool>());
+  const Json seq = Json::parse(test::Slurp(Path("my paper/data/dataset1/sequence.json")));
+  EXPECT_EQ(seq["frames"].size(), 2u);
+  fs::create_directories(Path("mine/dataset1"));
+  WriteText("mine/dataset1/notes.txt", "keep me");
+  ExpectBadInput(Floorbench("experiment paper --frames 1 --scale 0.25 --data " + Path("mine") +
+                            " --out " + Path("p2")),
+                 "not a floorbench dataset");
+  EXPECT_TRUE(fs::exists(Path("mine/dataset1/notes.txt")));
 }
 
 }  // namespace

@@ -68,16 +68,36 @@ TEST_F(SweepCliTest, ResumesAfterAStopWithoutLosingOrRepeatingRows) {
 }
 
 TEST_F(SweepCliTest, SurvivesSigkill) {
-  const std::string spec = Spec("kill.json", R"(, "noise_scale": [0.5, 1, 2])");
+  // Large enough to be killed mid-run: 40 renderings of 3 frames at 320x240.
+  const std::string spec = WriteText("kill.json", R"({"frames": 3, "scale": 0.5, "axes": {
+      "height_m": [0.5, 0.6, 0.7, 0.8, 0.9], "pitch_deg": [15, 20, 25, 30],
+      "noise_scale": [0.5, 2], "method": ["a3", "plane"]}})");
   const std::string db = Path("kill.sqlite");
-  // Killed mid-run (or, on a fast machine, after it finished): either way the rows stay whole.
-  test::RunCommand("timeout -s KILL 1 " + std::string(FLOORBENCH_BIN), "sweep " + spec,
-                   dir_.string());
+  ASSERT_EQ(std::system((std::string(FLOORBENCH_BIN) + " sweep " + spec + " >/dev/null 2>&1 & " +
+                         "echo $! > " + Path("pid"))
+                            .c_str()),
+            0);
+  // Kill it as soon as the first rendering is committed.
+  for (int i = 0; i < 400 && (!fs::exists(db) || Counts(db)[2] == 0); ++i) {
+    std::system("sleep 0.05");
+  }
+  std::system(("kill -9 $(cat " + Path("pid") + ") 2>/dev/null; sleep 0.2").c_str());
   const auto partial = Counts(db);
+  EXPECT_GT(partial[2], 0);
+  EXPECT_LT(partial[2], 80) << "the sweep finished before it could be killed";
   EXPECT_EQ(partial[0], partial[1]);
-  EXPECT_EQ(partial[0], partial[2] * 2);  // whole cells only: 2 frames each
+  EXPECT_EQ(partial[0], partial[2] * 3);  // whole cells only: 3 frames each
   ASSERT_EQ(Floorbench("sweep " + spec).code, 0);
-  EXPECT_EQ(Counts(db), (std::array<long long, 3>{48, 48, 24}));
+  EXPECT_EQ(Counts(db), (std::array<long long, 3>{240, 240, 80}));
+}
+
+TEST_F(SweepCliTest, A1WithoutAFloorInViewFailsItsCellsInsteadOfPretending) {
+  const std::string spec = WriteText("up.json", R"({"frames": 1, "scale": 0.25,
+      "axes": {"pitch_deg": [-30], "method": ["a1", "a2"]}})");
+  ASSERT_EQ(Floorbench("sweep " + spec).code, 0);
+  const std::string db = Path("up.sqlite");
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM results WHERE method = 'a1' AND status = 'ok'"), 0);
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM results WHERE fit_rms IS NULL"), 2);
 }
 
 TEST_F(SweepCliTest, ObstacleDensityAxisAndPlots) {
@@ -108,6 +128,15 @@ TEST_F(SweepCliTest, RefusesAnotherSpecAndBadSpecs) {
   ExpectBadInput(Floorbench("sweep " + WriteText("d.json", R"({"axes": {"method": ["a9"]}})")),
                  "a9");
   ExpectBadInput(Floorbench("sweep " + Path("none.json")), "none.json");
+  ExpectBadInput(Floorbench("sweep " + WriteText("e.json", R"({"axes": {"method": []}})")),
+                 "non-empty");
+  ExpectBadInput(Floorbench("sweep " + WriteText("f.json", R"({"axes": {"height_m": [0.5, -1]}})")),
+                 "height_m");
+  EXPECT_FALSE(fs::exists(Path("f.sqlite")));  // refused before the database was made
+  ExpectBadInput(Floorbench("sweep " + WriteText("g.json", R"({"frames": 2.7, "axes": {}})")),
+                 "frames");
+  ExpectBadInput(Floorbench("sweep " + WriteText("h.json", R"({"axes": {"method": "a2"}})")),
+                 "method");
 }
 
 }  // namespace

@@ -60,6 +60,7 @@ Dataset OpenDataset(const EvalArgs& args) {
       throw InputError((root / "sequence.json").string() + ": no usable depth_camera (" + e.what() +
                        ")");
     }
+    d.intrinsics.Check((root / "sequence.json").string() + ": depth_camera");
   }
   if (fs::is_directory(root / "labels")) {
     for (const std::string& frame : d.depth) {
@@ -123,11 +124,13 @@ FrameOutcome EvaluateFrame(const Dataset& d, std::size_t i, Method method,
   for (const std::optional<double>& t : runs) {
     parameters.threshold = t;
     const MethodRun run = RunMethod(method, depth, k, parameters);
-    out.fit_rms.push_back(run.result.fit_rms);
+    // A failed frame has no fit: NaN, so it never ranks as the best fit.
+    out.fit_rms.push_back(run.result.ok() ? run.result.fit_rms : kNaN);
     out.ms.push_back(run.milliseconds);
     out.reliable.push_back(run.result.reliable);
     out.status.push_back(std::string(StatusName(run.result.status)));
-    if (!truth.empty()) out.scores.push_back(ScoreLabels(run.result.labels, truth));
+    if (!truth.empty())
+      out.scores.push_back(ScoreLabels(LabelsForScoring(run.result, depth), truth));
   }
   return out;
 }
@@ -225,10 +228,15 @@ Json RejectionJson(const std::vector<FrameOutcome>& frames, const std::vector<do
     rms.push_back(f.fit_rms[t]);
     reliable.push_back(f.reliable[t]);
   }
-  std::vector<double> sorted = rms;
+  // The tenth of the fitted frames with the largest error; failed frames (NaN) have no fit.
+  std::vector<double> sorted;
+  for (double r : rms) {
+    if (std::isfinite(r)) sorted.push_back(r);
+  }
   std::sort(sorted.begin(), sorted.end());
-  const double cut = sorted[static_cast<std::size_t>(0.9 * static_cast<double>(sorted.size() - 1))];
-  for (double r : rms) low_rms.push_back(r <= cut);
+  const std::size_t rejected = sorted.size() / 10;
+  const double cut = rejected > 0 ? sorted[sorted.size() - rejected - 1] : kNaN;
+  for (double r : rms) low_rms.push_back(rejected == 0 || !(r > cut));
   const auto count = [](const std::vector<bool>& keep) {
     return static_cast<int>(std::count(keep.begin(), keep.end(), false));
   };
@@ -251,11 +259,16 @@ int RunEval(const EvalArgs& args) {
   MethodParameters parameters;
   if (method == Method::kA1) parameters.reference = A1Reference(args, d);
   std::vector<double> grid;
+  if (!args.thresholds.empty() && !labelled) {
+    throw InputError(args.dataset +
+                     ": --thresholds needs ground-truth labels (a labels/ folder); "
+                     "without them eval reports fit statistics at the method's default");
+  }
   if (!args.thresholds.empty()) grid = ParseThresholdGrid(args.thresholds, "--thresholds");
   if (grid.empty() && labelled) grid = DefaultGrid(method);
   if (!grid.empty()) parameters.threshold_mode = "constant";  // a grid is of constant bands
-  if (fs::exists(args.out) && !fs::is_empty(args.out)) {
-    throw InputError(args.out + ": exists and is not empty (choose a new folder)");
+  if (fs::exists(args.out) && (!fs::is_directory(args.out) || !fs::is_empty(args.out))) {
+    throw InputError(args.out + ": exists and is not an empty folder (choose a new folder)");
   }
   StagedFolder out(args.out);
 
@@ -288,21 +301,27 @@ int RunEval(const EvalArgs& args) {
     metrics["best"] = ScoreJson(best.pooled);
     metrics["best"]["mean_frame_accuracy"] = best.MeanFrameAccuracy();
     metrics["confusion_at_best"] = ConfusionJson(best.pooled);
+    if (best.pooled.scored == 0) {
+      metrics["note"] = "nothing was scored: no pixel has both sensor depth and a labelled surface";
+    }
     metrics["rejection"] = RejectionJson(frames, best.frame_accuracy, static_cast<std::size_t>(at));
     WriteRocCsv(scores, out.Path("roc.csv"));
   } else {
     metrics["note"] = "no labels/ folder: fit statistics and timings only";
   }
   std::vector<double> ms, rms;
-  int unreliable = 0;
+  int unreliable = 0, failed = 0;
   for (const FrameOutcome& f : frames) {
+    failed += f.status[static_cast<std::size_t>(at)] == "ok" ? 0 : 1;
     ms.push_back(f.ms[static_cast<std::size_t>(at)]);
-    rms.push_back(f.fit_rms[static_cast<std::size_t>(at)]);
+    const double r = f.fit_rms[static_cast<std::size_t>(at)];
+    if (std::isfinite(r)) rms.push_back(r);
     unreliable += f.reliable[static_cast<std::size_t>(at)] ? 0 : 1;
   }
   metrics["median_ms"] = Median(ms);
   metrics["median_fit_rms"] = Median(rms);
   metrics["unreliable_frames"] = unreliable;
+  metrics["failed_frames"] = failed;  // scored as no ground wherever there is depth
   WritePerFrameCsv(d, frames, at, out.Path("per_frame.csv"));
   WriteTextAtomic(metrics.dump(2) + "\n", out.Path("metrics.json"));
   out.Commit();
@@ -310,12 +329,14 @@ int RunEval(const EvalArgs& args) {
   std::printf("%s on %s: %zu frames", args.method.c_str(), args.dataset.c_str(), n);
   if (labelled) {
     const Json& b = metrics["best"];
-    std::printf(", AUC %.3f, best threshold %g %s\n", metrics["auc"].get<double>(),
-                metrics["best_threshold"].get<double>(),
+    // JSON null (no value) prints as nan.
+    const auto num = [](const Json& x) { return x.is_number() ? x.get<double>() : kNaN; };
+    std::printf(", AUC %.3f, best threshold %g %s\n", num(metrics["auc"]),
+                num(metrics["best_threshold"]),
                 metrics["threshold_unit"].get<std::string>().c_str());
     std::printf("  accuracy %.4f  precision %.4f  recall %.4f  F1 %.4f  IoU %.4f\n",
-                b["accuracy"].get<double>(), b["precision"].get<double>(),
-                b["recall"].get<double>(), b["f1"].get<double>(), b["iou"].get<double>());
+                num(b["accuracy"]), num(b["precision"]), num(b["recall"]), num(b["f1"]),
+                num(b["iou"]));
   } else {
     std::printf(" (no labels: fit statistics and timings only)\n");
   }

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "core/curve_detectors.h"
+#include "core/evaluation.h"
 #include "core/metrics.h"
 #include "core/types.h"
 #include "sim/raycaster.h"
@@ -58,6 +59,25 @@ std::vector<double> Numbers(const Json& j, const char* key, std::vector<double> 
   return out;
 }
 
+int WholeNumber(const Json& j, const char* key, int fallback, int lo, int hi,
+                const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  const Json& v = j[key];
+  if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < lo ||
+      v.get<double>() > hi) {
+    throw InputError(where + ": '" + key + "' must be a whole number in " + std::to_string(lo) +
+                     ".." + std::to_string(hi));
+  }
+  return static_cast<int>(v.get<double>());
+}
+
+const Json& List(const Json& a, const char* key, const std::string& where) {
+  if (!a[key].is_array() || a[key].empty()) {
+    throw InputError(where + ": '" + key + "' must be a non-empty list");
+  }
+  return a[key];
+}
+
 SweepSpec ParseSpec(const Json& j, const std::string& path) {
   if (!j.is_object() || !j.contains("axes") || !j["axes"].is_object()) {
     throw InputError(path + ": a sweep spec is an object with \"axes\" (docs/experiments.md)");
@@ -77,11 +97,14 @@ SweepSpec ParseSpec(const Json& j, const std::string& path) {
     if (!known.count(key)) throw InputError(where + ": unknown axis '" + key + "'");
   }
   if (a.contains("scene")) {
-    if (!a["scene"].is_array() || a["scene"].empty()) throw InputError(where + ": 'scene' list");
     s.scenes.clear();
-    for (const Json& x : a["scene"]) s.scenes.push_back(x.get<std::string>());
+    for (const Json& x : List(a, "scene", where)) {
+      if (!x.is_string()) throw InputError(where + ": 'scene' holds names or .glb paths");
+      s.scenes.push_back(x.get<std::string>());
+    }
   }
-  for (double n : Numbers(a, "obstacles", {}, where)) {
+  for (double n :
+       a.contains("obstacles") ? Numbers(a, "obstacles", {}, where) : std::vector<double>{}) {
     if (n < 0 || n > 200 || n != std::floor(n)) throw InputError(where + ": obstacles 0..200");
     s.obstacles.push_back(static_cast<int>(n));
   }
@@ -94,26 +117,44 @@ SweepSpec ParseSpec(const Json& j, const std::string& path) {
   }
   if (a.contains("method")) {
     s.methods.clear();
-    for (const Json& x : a["method"]) {
+    for (const Json& x : List(a, "method", where)) {
+      if (!x.is_string()) throw InputError(where + ": 'method' holds method names");
       ParseMethod(x.get<std::string>());
       s.methods.push_back(x.get<std::string>());
     }
   }
   if (a.contains("threshold")) {
     s.thresholds.clear();
-    for (const Json& x : a["threshold"]) {
+    for (const Json& x : List(a, "threshold", where)) {
       if (!x.is_null() && !(x.is_number() && x.get<double>() > 0)) {
         throw InputError(where + ": thresholds are numbers > 0 or null (the method's default)");
       }
       s.thresholds.push_back(x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()));
     }
   }
-  if (j.contains("frames")) s.frames = j["frames"].get<int>();
-  if (j.contains("scale")) s.scale = j["scale"].get<double>();
-  if (j.contains("seed")) s.seed = j["seed"].get<std::uint32_t>();
-  if (j.contains("sensor")) s.sensor = j["sensor"].get<std::string>();
-  if (s.frames < 1 || s.frames > 1000) throw InputError(path + ": frames in 1..1000");
+  s.frames = WholeNumber(j, "frames", s.frames, 1, 1000, path);
+  s.seed = static_cast<std::uint32_t>(WholeNumber(j, "seed", 1, 0, 1 << 30, path));
+  if (j.contains("scale")) {
+    if (!j["scale"].is_number()) throw InputError(path + ": 'scale' must be a number");
+    s.scale = j["scale"].get<double>();
+  }
+  if (j.contains("sensor")) {
+    if (!j["sensor"].is_string()) throw InputError(path + ": 'sensor' must be a string");
+    s.sensor = j["sensor"].get<std::string>();
+  }
   if (!(s.scale > 0.05 && s.scale <= 2)) throw InputError(path + ": scale in (0.05, 2]");
+  // Every rig up front: a bad value must not fail the sweep halfway, its database half full.
+  for (double h : s.heights) {
+    for (double p : s.pitches) {
+      for (double r : s.rolls) {
+        sim::Rig rig;
+        rig.height_m = h;
+        rig.pitch_deg = p;
+        rig.roll_deg = r;
+        rig.Check(where);
+      }
+    }
+  }
   return s;
 }
 
@@ -152,10 +193,6 @@ std::vector<RenderCell> RenderCells(const SweepSpec& s, int scenes) {
   return cells;
 }
 
-LabelScore Score(const LabelImage& predicted, const LabelImage& truth) {
-  return ScoreLabels(predicted, truth);
-}
-
 }  // namespace
 
 int RunSweep(const SweepArgs& args) {
@@ -170,7 +207,7 @@ int RunSweep(const SweepArgs& args) {
   SweepSpec spec;
   try {
     spec = ParseSpec(spec_json, args.spec);
-  } catch (const Json::exception& e) {
+  } catch (const Json::exception& e) {  // a value of the wrong type somewhere we did not check
     throw InputError(args.spec + ": wrong type (" + std::string(e.what()) + ")");
   }
   const std::string db_path =
@@ -244,6 +281,7 @@ int RunSweep(const SweepArgs& args) {
     }
     const std::vector<sim::FramePose> poses = sim::PlanFrames(rig, turn, spec.frames);
     std::optional<ReferenceCurve> reference;
+    bool reference_ok = true;
     const sim::Scene& scene = scenes[static_cast<std::size_t>(c.scene)];
     std::vector<SweepRow> rows;
     for (int f = 0; f < spec.frames; ++f) {
@@ -261,6 +299,7 @@ int RunSweep(const SweepArgs& args) {
               k, sim::PlanFrames(rig, {}, 1)[0].camera.WorldFromCamera(), model.Cast());
           const CurveFitSummary fit =
               CalibrateReferenceCurve(sim::ApplySensorModel(ground, model, k, seed ^ 7u), {});
+          reference_ok = fit.ok();
           reference = ReferenceCurve{fit.curve, fit.rms_m, k.width, k.height, "sweep"};
         }
         for (std::size_t th = 0; th < spec.thresholds.size(); ++th) {
@@ -268,8 +307,14 @@ int RunSweep(const SweepArgs& args) {
           p.reference = reference;
           p.threshold = spec.thresholds[th];
           if (p.threshold) p.threshold_mode = "constant";
-          const MethodRun run = RunMethod(method, depth, k, p);
-          const LabelScore s = Score(run.result.labels, exact.labels);
+          MethodRun run;
+          if (method == Method::kA1 && !reference_ok) {
+            // No reference curve at this rig (no floor in view): A1 cannot run.
+            MarkFailed(depth, Status::kFitFailed, "A1 reference fit failed", &run.result);
+          } else {
+            run = RunMethod(method, depth, k, p);
+          }
+          const LabelScore s = ScoreLabels(LabelsForScoring(run.result, depth), exact.labels);
           SweepRow row;
           row.cell = r * detect + static_cast<int>(m * spec.thresholds.size() + th);
           row.frame = f;
@@ -293,7 +338,7 @@ int RunSweep(const SweepArgs& args) {
           row.fp = s.FalsePositives();
           row.fn = s.FalseNegatives();
           row.tn = s.TrueNegatives();
-          row.fit_rms = run.result.fit_rms;
+          row.fit_rms = run.result.ok() ? run.result.fit_rms : std::nan("");
           row.reliable = run.result.reliable;
           row.status = std::string(StatusName(run.result.status));
           row.ms = run.milliseconds;

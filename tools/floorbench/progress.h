@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <mutex>
 #include <string>
 
 namespace floorbench::cli {
@@ -18,8 +19,12 @@ class ProgressBar {
         start_(std::chrono::steady_clock::now()) {}
   ~ProgressBar() { Finish(); }
 
+  // Safe from several threads: draws are serialised and never go backwards.
   void Update(int done) {
     if (!enabled_ || total_ <= 0) return;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (done < shown_) return;
+    shown_ = done;
     constexpr int kWidth = 30;
     const double fraction = static_cast<double>(done) / total_;
     const double elapsed =
@@ -33,6 +38,7 @@ class ProgressBar {
     drawn_ = true;
   }
   void Finish() {
+    const std::lock_guard<std::mutex> lock(mutex_);
     if (drawn_) std::fputc('\n', stderr);
     drawn_ = false;
   }
@@ -42,6 +48,8 @@ class ProgressBar {
   int total_;
   bool enabled_;
   bool drawn_ = false;
+  int shown_ = 0;
+  std::mutex mutex_;
   std::chrono::steady_clock::time_point start_;
 };
 

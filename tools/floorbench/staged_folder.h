@@ -34,6 +34,17 @@ class StagedFolder {
 
   void Commit() {
     std::error_code ec;
+    // One rename when the target is free: a kill leaves the whole folder or none of it.
+    if (std::filesystem::is_directory(final_, ec) && std::filesystem::is_empty(final_, ec)) {
+      std::filesystem::remove(final_, ec);
+    }
+    if (!std::filesystem::exists(final_, ec)) {
+      std::filesystem::rename(staging_, final_, ec);
+      if (!ec) {
+        committed_ = true;
+        return;
+      }
+    }
     std::filesystem::create_directories(final_, ec);
     if (ec) throw InputError(final_.string() + ": cannot create output folder");
     for (const auto& entry : std::filesystem::directory_iterator(staging_)) {

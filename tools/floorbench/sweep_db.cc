@@ -126,7 +126,11 @@ void SweepDatabase::Commit(const std::vector<int>& cells, const std::vector<Swee
         }
       }
       for (long long x : {r.tp, r.fp, r.fn, r.tn}) sqlite3_bind_int64(s, ++i, x);
-      sqlite3_bind_double(s, ++i, r.fit_rms);
+      if (r.fit_rms == r.fit_rms) {
+        sqlite3_bind_double(s, ++i, r.fit_rms);
+      } else {
+        sqlite3_bind_null(s, ++i);  // a failed frame has no fit
+      }
       sqlite3_bind_int(s, ++i, r.reliable ? 1 : 0);
       sqlite3_bind_text(s, ++i, r.status.c_str(), -1, SQLITE_TRANSIENT);
       sqlite3_bind_double(s, ++i, r.ms);
