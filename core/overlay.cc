@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 namespace floorbench {
 
@@ -60,6 +61,9 @@ cv::Mat3b PaintLabelsOnRgb(const cv::Mat3b& rgb, const CameraIntrinsics& rgb_k,
                            const LabelImage& labels, const DepthImage& depth,
                            const CameraIntrinsics& depth_k, const Eigen::Isometry3d& rgb_from_depth,
                            double alpha) {
+  if (labels.size() != depth.size() || rgb.cols != rgb_k.width || rgb.rows != rgb_k.height) {
+    throw std::invalid_argument("PaintLabelsOnRgb: labels, depth and images do not fit");
+  }
   cv::Mat1f nearest(rgb.size(), std::numeric_limits<float>::infinity());
   cv::Mat1b painted(rgb.size(), std::uint8_t{0});
   // The colour camera's pixels are larger or smaller than the depth camera's: splat to cover.
