@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/types.h"
+#include "sim/json_fields.h"
 #include "sim/scene.h"
 
 namespace floorbench::sim {
@@ -23,18 +24,6 @@ Json ReadJsonFile(const std::string& path) {
   } catch (const Json::exception& e) {
     throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
-}
-
-int WholeNumber(const Json& j, const char* key, int fallback, int lo, int hi,
-                const std::string& where) {
-  if (!j.contains(key)) return fallback;
-  const Json& v = j[key];
-  if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < lo ||
-      v.get<double>() > hi) {
-    throw InputError(where + ": '" + key + "' must be a whole number in " + std::to_string(lo) +
-                     ".." + std::to_string(hi));
-  }
-  return v.get<int>();
 }
 
 bool Flag(const Json& j, const char* key, bool fallback, const std::string& where) {
@@ -68,7 +57,7 @@ RecipeShot ReadShot(const Json& j, const std::string& where) {
   if (j.contains("trajectory")) {
     shot.trajectory = TrajectoryFromJson(j["trajectory"], where + ".trajectory");
   }
-  shot.frames = WholeNumber(j, "frames", 0, 0, 100000, where);
+  shot.frames = JsonWholeNumber(j, "frames", 0, 0, 100000, where);
   return shot;
 }
 
@@ -104,7 +93,7 @@ Recipe ReadRecipe(const std::string& path) {
   r.name = Text(j, "name", fs::path(path).stem().string(), path);
   r.description = Text(j, "description", "", path);
   r.sensor = Text(j, "sensor", r.sensor, path);
-  r.seed = static_cast<std::uint32_t>(WholeNumber(j, "seed", 1, 0, 1 << 30, path));
+  r.seed = static_cast<std::uint32_t>(JsonWholeNumber(j, "seed", 1, 0, 1 << 30, path));
   r.ground_only = Flag(j, "ground_only", r.ground_only, path);
   r.rgb = Flag(j, "rgb", r.rgb, path);
   if (!j.contains("shots") || !j["shots"].is_array() || j["shots"].empty()) {

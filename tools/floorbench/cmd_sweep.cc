@@ -16,6 +16,7 @@
 #include "core/evaluation.h"
 #include "core/metrics.h"
 #include "core/types.h"
+#include "sim/json_fields.h"
 #include "sim/raycaster.h"
 #include "sim/scene.h"
 #include "sim/scenegen.h"
@@ -57,18 +58,6 @@ std::vector<double> Numbers(const Json& j, const char* key, std::vector<double> 
     out.push_back(x.get<double>());
   }
   return out;
-}
-
-int WholeNumber(const Json& j, const char* key, int fallback, int lo, int hi,
-                const std::string& where) {
-  if (!j.contains(key)) return fallback;
-  const Json& v = j[key];
-  if (!v.is_number() || v.get<double>() != std::floor(v.get<double>()) || v.get<double>() < lo ||
-      v.get<double>() > hi) {
-    throw InputError(where + ": '" + key + "' must be a whole number in " + std::to_string(lo) +
-                     ".." + std::to_string(hi));
-  }
-  return static_cast<int>(v.get<double>());
 }
 
 const Json& List(const Json& a, const char* key, const std::string& where) {
@@ -132,8 +121,8 @@ SweepSpec ParseSpec(const Json& j, const std::string& path) {
       s.thresholds.push_back(x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()));
     }
   }
-  s.frames = WholeNumber(j, "frames", s.frames, 1, 1000, path);
-  s.seed = static_cast<std::uint32_t>(WholeNumber(j, "seed", 1, 0, 1 << 30, path));
+  s.frames = sim::JsonWholeNumber(j, "frames", s.frames, 1, 1000, path);
+  s.seed = static_cast<std::uint32_t>(sim::JsonWholeNumber(j, "seed", 1, 0, 1 << 30, path));
   if (j.contains("scale")) {
     if (!j["scale"].is_number()) throw InputError(path + ": 'scale' must be a number");
     s.scale = j["scale"].get<double>();
