@@ -18,7 +18,9 @@ class SweepCliTest : public test::CliTestBase {
   // Rows, distinct (cell, frame) pairs and finished cells in the database.
   static std::array<long long, 3> Counts(const std::string& db_path) {
     sqlite3* db = nullptr;
-    EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+    // Read-write: after a SIGKILL the first reader must roll back the writer's hot journal.
+    EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    sqlite3_busy_timeout(db, 5000);
     std::array<long long, 3> out{};
     const char* queries[] = {"SELECT COUNT(*) FROM results",
                              "SELECT COUNT(*) FROM (SELECT DISTINCT cell, frame FROM results)",
@@ -34,7 +36,8 @@ class SweepCliTest : public test::CliTestBase {
   }
   static double Scalar(const std::string& db_path, const std::string& sql) {
     sqlite3* db = nullptr;
-    sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+    sqlite3_busy_timeout(db, 5000);
     sqlite3_stmt* s = nullptr;
     sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr);
     const double value = sqlite3_step(s) == SQLITE_ROW ? sqlite3_column_double(s, 0) : -1;
