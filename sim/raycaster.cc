@@ -329,7 +329,8 @@ void RayCaster::ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wo
         if (valid[i] == 0) continue;
         const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
         const Eigen::Vector3f radiance =
-            albedo[i].cwiseProduct(irradiance[i].template cast<float>()) / std::numbers::pi_v<float>;
+            albedo[i].cwiseProduct(irradiance[i].template cast<float>()) /
+            std::numbers::pi_v<float>;
         (*out)(v, u) = cv::Vec3f(radiance.x(), radiance.y(), radiance.z());
       }
     }

@@ -119,9 +119,9 @@ TEST(Evaluation, ThresholdGrids) {
   EXPECT_EQ(ParseThresholdGrid("0.1:0.25:0.1", "t").size(), 2u);  // 0.3 would pass the stop
   EXPECT_EQ(ParseThresholdGrid("0.1:0.3:0.1", "t").back(), 0.3);  // not 0.30000000000000004
   EXPECT_EQ(ParseThresholdGrid("1:10000:1", "t").size(), 10000u);
-  for (const char* bad : {"", "a,b", "0.1:0.05:0.01", "0.1:0.2", "0.1:0.2:0", "0,0.1", "-1",
-                          "0.1:1e9:1e-9", "0.1x", "0.1,0.2,", "1:2:0.1:", " 0.1", "0x1p-3",
-                          "1:10001:1", "inf"}) {
+  for (const char* bad :
+       {"", "a,b", "0.1:0.05:0.01", "0.1:0.2", "0.1:0.2:0", "0,0.1", "-1", "0.1:1e9:1e-9", "0.1x",
+        "0.1,0.2,", "1:2:0.1:", " 0.1", "0x1p-3", "1:10001:1", "inf"}) {
     EXPECT_THROW(ParseThresholdGrid(bad, "--thresholds"), InputError) << bad;
   }
 }
