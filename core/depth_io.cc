@@ -231,8 +231,11 @@ std::vector<FramePair> AssociateTumFrames(const std::string& folder, double max_
     auto it = std::lower_bound(rgb.begin(), rgb.end(), t - max_difference_s,
                                [](const TimedFrame& f, double s) { return f.stamp_s < s; });
     for (; it != rgb.end() && it->stamp_s < t + max_difference_s; ++it) {
-      candidates.push_back(
-          {std::abs(it->stamp_s - t), d, static_cast<std::size_t>(it - rgb.begin())});
+      // Strictly closer than the limit, at both ends, as associate.py has it.
+      const double difference = std::abs(it->stamp_s - t);
+      if (difference < max_difference_s) {
+        candidates.push_back({difference, d, static_cast<std::size_t>(it - rgb.begin())});
+      }
     }
   }
   std::stable_sort(

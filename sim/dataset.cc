@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "core/depth_io.h"
@@ -85,9 +87,10 @@ void WriteRgbFrame(const RayCaster& caster, const Shot& s, const RenderJob& job,
   const Eigen::Isometry3d world_from_rgb = f.camera.WorldFromCamera() * camera.DepthFromRgb();
   const cv::Mat3f radiance = RenderRadiance(caster, camera, world_from_rgb, s.scene->lights);
   if (*exposure == 0) *exposure = camera.exposure > 0 ? camera.exposure : AutoExposure(radiance);
+  // A frame that shows nothing lit fixes nothing: the next lit one sets the exposure.
+  const double used = *exposure > 0 ? *exposure : 1.0;
   WriteImageAtomic(
-      ExposeRgb(radiance, *exposure, camera.noise_sigma, (job.seed * 1000003u + i) ^ 0x5bd1e995u),
-      path);
+      ExposeRgb(radiance, used, camera.noise_sigma, (job.seed * 1000003u + i) ^ 0x5bd1e995u), path);
 }
 
 Json ShotJson(const Shot& s, int first_frame, int frames, double exposure, bool rgb) {
@@ -136,9 +139,13 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
   if (job.render_rgb) fs::create_directories(fs::path(folder) / "rgb");
   Json frames = Json::array(), shot_list = Json::array();
   int i = 0;
+  // One BVH per scene, however many shots share it.
+  std::map<const Scene*, std::unique_ptr<RayCaster>> casters;
   for (std::size_t k = 0; k < shots.size(); ++k) {
     const Shot& s = shots[k];
-    const RayCaster caster(*s.scene);
+    std::unique_ptr<RayCaster>& built = casters[s.scene];
+    if (!built) built = std::make_unique<RayCaster>(*s.scene);
+    const RayCaster& caster = *built;
     double exposure = 0;
     const int first = i;
     for (const FramePose& f : planned[k]) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -21,6 +22,16 @@ inline int JsonWholeNumber(const nlohmann::json& j, const char* key, int fallbac
                      ".." + std::to_string(hi));
   }
   return static_cast<int>(v.get<double>());
+}
+
+// Refuses keys outside `keys`, so a typo fails instead of being ignored.
+inline void JsonOnlyKeys(const nlohmann::json& j, std::initializer_list<const char*> keys,
+                         const std::string& where) {
+  for (const auto& item : j.items()) {
+    bool known = false;
+    for (const char* k : keys) known = known || item.key() == k;
+    if (!known) throw InputError(where + ": unknown key '" + item.key() + "'");
+  }
 }
 
 }  // namespace floorbench::sim

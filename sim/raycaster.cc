@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -83,6 +84,7 @@ void SetPrimaryRays(const CameraIntrinsics& k, const Eigen::Matrix3d& rotation,
     rh->ray.id[i] = i;
     rh->ray.flags[i] = 0;
     rh->hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
   }
 }
 
@@ -294,8 +296,10 @@ void RayCaster::ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wo
         n.normalize();
         if (n.dot(d) > 0) n = -n;  // the side the camera sees
         normal[i] = n;
-        // Off the surface along its normal, so occlusion rays do not hit their own triangle.
-        point[i] = origin + static_cast<double>(rh.ray.tfar[i]) * d + 1e-4 * n;
+        // Off the surface along its normal, so occlusion rays do not hit their own triangle;
+        // a few float ULPs of the position, so it holds far from the origin too.
+        const Eigen::Vector3d hit = origin + static_cast<double>(rh.ray.tfar[i]) * d;
+        point[i] = hit + (1e-4 + 5e-7 * hit.cwiseAbs().maxCoeff()) * n;
         albedo[i] = SurfaceAlbedo(scene_, mesh, static_cast<int>(rh.hit.primID[i]), rh.hit.u[i],
                                   rh.hit.v[i]);
         irradiance[i] = Eigen::Vector3d::Constant(options.ambient_lux);
@@ -319,7 +323,10 @@ void RayCaster::ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wo
                                  : static_cast<float>(sample.distance_m) * (1.f - 1e-5f);
           SetRay(point[i], sample.to_light, tfar, i, &shadow);
         }
-        if (!options.shadows) continue;
+        if (!options.shadows ||
+            std::none_of(shadow_valid, shadow_valid + N, [](int m) { return m; })) {
+          continue;
+        }
         P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
         for (int i = 0; i < N; ++i) {
           if (shadow_valid[i] != 0 && shadow.tfar[i] >= 0.f) irradiance[i] += arriving[i];

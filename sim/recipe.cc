@@ -39,17 +39,9 @@ std::string Text(const Json& j, const char* key, const std::string& fallback,
   return j[key].get<std::string>();
 }
 
-void OnlyKeys(const Json& j, std::initializer_list<const char*> keys, const std::string& where) {
-  for (const auto& [key, value] : j.items()) {
-    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; })) {
-      throw InputError(where + ": unknown key '" + key + "'");
-    }
-  }
-}
-
 RecipeShot ReadShot(const Json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where + ": a shot is a JSON object");
-  OnlyKeys(j, {"scene", "rig", "trajectory", "frames"}, where);
+  JsonOnlyKeys(j, {"scene", "rig", "trajectory", "frames"}, where);
   RecipeShot shot;
   shot.scene = Text(j, "scene", "", where);
   if (shot.scene.empty()) throw InputError(where + ": 'scene' names a bundled scene or a file");
@@ -87,7 +79,7 @@ Scene GroundOnlyScene(double floor_y) {
 Recipe ReadRecipe(const std::string& path) {
   const Json j = ReadJsonFile(path);
   if (!j.is_object()) throw InputError(path + ": a recipe is a JSON object");
-  OnlyKeys(j, {"name", "description", "sensor", "seed", "ground_only", "rgb", "shots"}, path);
+  JsonOnlyKeys(j, {"name", "description", "sensor", "seed", "ground_only", "rgb", "shots"}, path);
   Recipe r;
   r.folder = fs::path(path).parent_path().string();
   r.name = Text(j, "name", fs::path(path).stem().string(), path);
@@ -164,6 +156,7 @@ MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const 
     shot.scene_path = r.scene;
     shot.rig = r.rig;
     shot.rig.rgb.intrinsics = ScaledIntrinsics(r.rig.rgb.intrinsics, options.scale);
+    shot.rig.rgb.Check(r.scene + ": rgb_camera at --scale " + std::to_string(options.scale));
     shot.trajectory = r.trajectory;
     shot.frames = r.frames;
     if (options.max_frames > 0) {
@@ -184,7 +177,10 @@ MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const 
     reference.rig = shots[0].rig;
     const fs::path sub = fs::path(folder) / "ground_only";
     fs::create_directories(sub);
-    RenderSequence({reference}, job, sub.string());
+    // Its own noise: A1 must not be calibrated on the very noise of frame 0 it is scored on.
+    RenderJob reference_job = job;
+    reference_job.seed = job.seed ^ 0xA1A1A1A1u;
+    RenderSequence({reference}, reference_job, sub.string());
     summary.ground_only = true;
   }
   return summary;

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "core/types.h"
+#include "sim/json_fields.h"
 #include "sim/shading.h"
 
 namespace floorbench::sim {
@@ -58,6 +59,14 @@ void RgbCamera::Check(const std::string& source) const {
     throw InputError(source + ": ambient_lux must be >= 0");
   }
   if (supersample < 1 || supersample > 8) throw InputError(source + ": supersample in 1..8");
+  if (static_cast<long long>(intrinsics.width) * supersample > 16384 ||
+      static_cast<long long>(intrinsics.height) * supersample > 16384 ||
+      static_cast<long long>(intrinsics.width) * intrinsics.height * supersample * supersample >
+          (1LL << 26)) {
+    throw InputError(source +
+                     ": supersample x image size too large (at most 16384 a side and "
+                     "64 Mpx rendered)");
+  }
   if (!(exposure >= 0) || !std::isfinite(exposure)) {
     throw InputError(source + ": exposure must be >= 0 (0 = automatic)");
   }
@@ -78,6 +87,10 @@ Eigen::Isometry3d RgbCamera::DepthFromRgb() const {
 
 RgbCamera ReadRgbCamera(const Json& j, const std::string& source) {
   if (!j.is_object()) throw InputError(source + ": rgb_camera must be a JSON object");
+  JsonOnlyKeys(j,
+               {"fx", "fy", "cx", "cy", "width", "height", "offset_m", "rotation_deg",
+                "ambient_lux", "shadows", "supersample", "exposure", "noise_sigma"},
+               source);
   RgbCamera c;
   CameraIntrinsics& k = c.intrinsics;
   k.fx = Number(j, "fx", k.fx, source);
@@ -92,6 +105,9 @@ RgbCamera ReadRgbCamera(const Json& j, const std::string& source) {
   }
   k.width = static_cast<int>(width);
   k.height = static_cast<int>(height);
+  // A principal point not given sits at the centre of the image size given.
+  if (!j.contains("cx")) k.cx = (k.width - 1) / 2.0;
+  if (!j.contains("cy")) k.cy = (k.height - 1) / 2.0;
   c.offset_in_depth_m = Vector(j, "offset_m", c.offset_in_depth_m, source);
   c.rotation_deg = Vector(j, "rotation_deg", c.rotation_deg, source);
   c.ambient_lux = Number(j, "ambient_lux", c.ambient_lux, source);
@@ -153,13 +169,13 @@ double AutoExposure(const cv::Mat3f& radiance) {
   for (auto it = radiance.begin(); it != radiance.end(); ++it) {
     const cv::Vec3f& p = *it;
     const float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];  // Rec. 709
-    if (y > 0) luminance.push_back(y);
+    if (y > 0 && std::isfinite(y)) luminance.push_back(y);
   }
-  if (luminance.empty()) return 1.0;
+  if (luminance.empty()) return 0.0;
   const auto k = static_cast<std::ptrdiff_t>(0.98 * static_cast<double>(luminance.size() - 1));
   std::nth_element(luminance.begin(), luminance.begin() + k, luminance.end());
   const double bright = luminance[static_cast<std::size_t>(k)];
-  return bright > 0 ? 0.9 / bright : 1.0;
+  return bright > 0 && std::isfinite(bright) ? 0.9 / bright : 0.0;
 }
 
 cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sigma,
@@ -184,7 +200,8 @@ cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sig
       const cv::Vec3f& p = radiance(v, u);
       cv::Vec3b& q = out(v, u);
       for (int c = 0; c < 3; ++c) {
-        const float x = std::clamp(p[c] * scale, 0.f, static_cast<float>(kSteps));
+        float x = std::clamp(p[c] * scale, 0.f, static_cast<float>(kSteps));
+        if (!(x >= 0.f)) x = 0.f;  // NaN (0 * inf light) reads black
         float level = encode[static_cast<std::size_t>(x + 0.5f)];
         if (noise_sigma > 0) level += noise(rng);
         q[2 - c] = cv::saturate_cast<std::uint8_t>(level);

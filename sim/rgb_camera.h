@@ -46,8 +46,9 @@ nlohmann::json RgbCameraJson(const RgbCamera& camera);
 cv::Mat3f RenderRadiance(const RayCaster& caster, const RgbCamera& camera,
                          const Eigen::Isometry3d& world_from_rgb, const std::vector<Light>& lights);
 
-// The exposure that maps a frame's bright end (98th percentile of luminance over surfaces) to
-// 0.9, so any scene's light units give a usable image. 1 for an all-dark frame.
+// The exposure that maps a frame's bright end (98th percentile of luminance over lit surfaces) to
+// 0.9, so any scene's light units give a usable image. 0 when nothing is lit: no exposure can
+// be read off such a frame.
 double AutoExposure(const cv::Mat3f& radiance);
 
 // What the camera writes: exposure, sRGB encoding, Gaussian noise, 8-bit; BGR for OpenCV. Same

@@ -549,10 +549,12 @@ class SceneBuilder {
       out.color = Eigen::Vector3d(in.color[0], in.color[1], in.color[2]);
     }
     const double outer = in.spot.outerConeAngle, inner = in.spot.innerConeAngle;
-    if (!std::isfinite(in.intensity) || in.intensity < 0 || !std::isfinite(in.range) ||
-        in.range < 0 || !(inner >= 0 && inner < outer && outer <= std::numbers::pi / 2)) {
+    // inner == outer is a hard-edged spot (Blender writes it); the cone maths guards the division.
+    if (!std::isfinite(in.intensity) || in.intensity < 0 || in.intensity > kMaxIntensity ||
+        !std::isfinite(in.range) || in.range < 0 ||
+        !(inner >= 0 && inner <= outer && outer <= std::numbers::pi / 2)) {
       Fail(where +
-           ": intensity and range must be >= 0 and 0 <= innerConeAngle < "
+           ": intensity must be in [0, 1e12], range >= 0, and 0 <= innerConeAngle <= "
            "outerConeAngle <= pi/2");
     }
     out.intensity = in.intensity;
@@ -765,6 +767,7 @@ class SceneBuilder {
 
   static constexpr int kNotConverted = -2;
   static constexpr std::size_t kMaxLights = 256;
+  static constexpr double kMaxIntensity = 1e12;  // beyond float range once squared and summed
 
   const std::string& path_;
   const SceneLoadOptions& options_;

@@ -37,9 +37,12 @@ float LinearToSrgb(float c) {
 
 Eigen::Vector3f SampleTexture(const cv::Mat3b& bgr, const Eigen::Vector2f& uv) {
   const auto& lut = SrgbTable();
+  // REPEAT keeps the fraction; taking it first keeps float precision for large coordinates.
+  const float fu = std::isfinite(uv.x()) ? uv.x() - std::floor(uv.x()) : 0.f;
+  const float fv = std::isfinite(uv.y()) ? uv.y() - std::floor(uv.y()) : 0.f;
   // Texel centres sit at half-integers, as in OpenGL.
-  const float x = uv.x() * static_cast<float>(bgr.cols) - 0.5f;
-  const float y = uv.y() * static_cast<float>(bgr.rows) - 0.5f;
+  const float x = fu * static_cast<float>(bgr.cols) - 0.5f;
+  const float y = fv * static_cast<float>(bgr.rows) - 0.5f;
   const float fx = std::floor(x), fy = std::floor(y);
   const float ax = x - fx, ay = y - fy;
   // Far-off UVs would overflow int; the fractional part is all REPEAT keeps.
@@ -56,16 +59,20 @@ Eigen::Vector3f SampleTexture(const cv::Mat3b& bgr, const Eigen::Vector2f& uv) {
 
 Eigen::Vector3f SurfaceAlbedo(const Scene& scene, const Mesh& mesh, int triangle, float b1,
                               float b2) {
-  if (mesh.material < 0) return Eigen::Vector3f::Constant(0.8f);  // glTF's default is white
+  if (mesh.material < 0) return Eigen::Vector3f::Constant(0.8f);  // no material: light grey
   const Material& material = scene.materials[static_cast<std::size_t>(mesh.material)];
   Eigen::Vector3f albedo = material.base_color.head<3>();
   if (material.texture >= 0 && !mesh.uvs.empty()) {
     const Eigen::Vector3i& t = mesh.triangles[static_cast<std::size_t>(triangle)];
-    const Eigen::Vector2f uv = (1 - b1 - b2) * mesh.uvs[static_cast<std::size_t>(t[0])] +
-                               b1 * mesh.uvs[static_cast<std::size_t>(t[1])] +
-                               b2 * mesh.uvs[static_cast<std::size_t>(t[2])];
-    albedo = albedo.cwiseProduct(
-        SampleTexture(scene.textures[static_cast<std::size_t>(material.texture)], uv));
+    // Relative to the first corner's whole texture repeat, in double: far-out UVs keep detail.
+    const Eigen::Vector2d u0 = mesh.uvs[static_cast<std::size_t>(t[0])].cast<double>();
+    const Eigen::Vector2d base(std::floor(u0.x()), std::floor(u0.y()));
+    const Eigen::Vector2d uv =
+        (1.0 - b1 - b2) * (u0 - base) +
+        b1 * (mesh.uvs[static_cast<std::size_t>(t[1])].cast<double>() - base) +
+        b2 * (mesh.uvs[static_cast<std::size_t>(t[2])].cast<double>() - base);
+    albedo = albedo.cwiseProduct(SampleTexture(
+        scene.textures[static_cast<std::size_t>(material.texture)], uv.cast<float>()));
   }
   return albedo.cwiseMax(0.f).cwiseMin(1.f);
 }

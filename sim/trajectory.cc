@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/types.h"
+#include "sim/json_fields.h"
 
 namespace floorbench::sim {
 namespace {
@@ -47,6 +48,7 @@ Rig ReadRig(const std::string& path) { return RigFromJson(ReadJson(path), path);
 
 Rig RigFromJson(const Json& j, const std::string& path) {
   if (!j.is_object()) throw InputError(path + ": a rig is a JSON object");
+  JsonOnlyKeys(j, {"height_m", "pitch_deg", "roll_deg", "yaw_offset_deg", "rgb_camera"}, path);
   Rig rig;
   rig.height_m = Number(j, "height_m", rig.height_m, path);
   rig.pitch_deg = Number(j, "pitch_deg", rig.pitch_deg, path);
@@ -93,12 +95,19 @@ Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
   }
   Trajectory t;
   const std::string type = j["type"];
+  JsonOnlyKeys(j,
+               type == "static"
+                   ? std::initializer_list<const char*>{"type", "poses", "disturbance"}
+                   : std::initializer_list<const char*>{"type", "waypoints", "speed_mps", "fps",
+                                                        "disturbance"},
+               path);
   if (type == "static") {
     if (!j.contains("poses") || !j["poses"].is_array() || j["poses"].empty()) {
       throw InputError(path + ": a static trajectory needs a non-empty \"poses\" array");
     }
     for (const Json& p : j["poses"]) {
       if (!p.is_object()) throw InputError(path + ": each pose is an object {x, z, yaw}");
+      JsonOnlyKeys(p, {"x", "z", "yaw"}, path + ": pose");
       t.robot.push_back(
           {Number(p, "x", 0, path), Number(p, "z", 0, path), Number(p, "yaw", 0, path)});
     }
@@ -110,12 +119,19 @@ Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
           throw InputError(path + ": each waypoint is [x, z]");
         }
         points.emplace_back(w[0].get<double>(), w[1].get<double>());
+        if (!points.back().allFinite()) throw InputError(path + ": waypoints must be finite");
       }
     }
     if (points.size() < 2) throw InputError(path + ": a drive needs at least two waypoints");
     const double speed = Number(j, "speed_mps", 0.5, path);
     t.fps = Number(j, "fps", 30, path);
     if (!(speed > 0) || !(t.fps > 0)) throw InputError(path + ": speed_mps and fps must be > 0");
+    // Poses are made up front: bound them before allocating (the frame limit is 100000).
+    double length = 0;
+    for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
+    if (!(length / speed * t.fps < 100000)) {
+      throw InputError(path + ": the drive would take more than 100000 frames");
+    }
     t.robot = DriveWaypoints(points, speed, t.fps);
   } else {
     throw InputError(path + ": unknown trajectory type '" + type + "'");
@@ -123,6 +139,10 @@ Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
   if (j.contains("disturbance")) {
     const Json& d = j["disturbance"];
     if (!d.is_object()) throw InputError(path + ": \"disturbance\" must be an object");
+    JsonOnlyKeys(d,
+                 {"pitch_amplitude_deg", "roll_amplitude_deg", "frequency_hz", "pitch_walk_deg",
+                  "roll_walk_deg", "max_walk_deg", "seed"},
+                 path + ": disturbance");
     Disturbance& s = t.disturbance;
     s.pitch_amplitude_deg = Number(d, "pitch_amplitude_deg", 0, path);
     s.roll_amplitude_deg = Number(d, "roll_amplitude_deg", 0, path);
@@ -130,7 +150,8 @@ Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
     s.pitch_walk_deg = Number(d, "pitch_walk_deg", 0, path);
     s.roll_walk_deg = Number(d, "roll_walk_deg", 0, path);
     s.max_walk_deg = Number(d, "max_walk_deg", 30, path);
-    s.seed = static_cast<std::uint32_t>(Number(d, "seed", 1, path));
+    s.seed = static_cast<std::uint32_t>(
+        JsonWholeNumber(d, "seed", 1, 0, 1 << 30, path + ": disturbance"));
     if (s.pitch_walk_deg < 0 || s.roll_walk_deg < 0 || s.max_walk_deg < 0) {
       throw InputError(path + ": random-walk sizes must be >= 0");
     }

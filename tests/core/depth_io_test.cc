@@ -245,6 +245,12 @@ TEST_F(DepthIo, AssociateTumFramesPairsNearestStampsOnce) {
   EXPECT_EQ(pairs[2].rgb.path, Path("rgb/d.png"));
   EXPECT_DOUBLE_EQ(pairs[2].rgb.stamp_s, 1.070);
   EXPECT_EQ(AssociateTumFrames(dir_.string(), 0.001).size(), 0u);
+  // The limit is strict at both ends: 20.000000000000018 ms before is too far, 19 ms after is not.
+  WriteText("depth.txt", "1.000 d.png\n");
+  WriteText("rgb.txt", "0.980 early.png\n");
+  EXPECT_EQ(AssociateTumFrames(dir_.string()).size(), 0u);
+  WriteText("rgb.txt", "1.019 late.png\n");
+  EXPECT_EQ(AssociateTumFrames(dir_.string()).size(), 1u);
   WriteText("rgb.txt", "1.0\n");
   ExpectInputError([&] { AssociateTumFrames(dir_.string()); }, "rgb.txt");
   fs::remove(Path("rgb.txt"));

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
@@ -218,6 +219,8 @@ TEST(RgbCamera, ExposureEncodesSrgbAndNoiseHasItsSigma) {
   EXPECT_EQ(clean(0, 0)[1], std::lround(255 * LinearToSrgb(0.2f)));
   EXPECT_EQ(clean(0, 0)[0], std::lround(255 * LinearToSrgb(0.8f)));
   EXPECT_EQ(ExposeRgb(radiance, 2.0, 0.0, 1)(0, 0)[0], 255);  // saturates
+  const cv::Mat3f broken(1, 1, cv::Vec3f(std::nanf(""), 0.5f, 0.5f));
+  EXPECT_EQ(ExposeRgb(broken, 1.0, 0.0, 1)(0, 0)[2], 0);  // NaN reads black
   const cv::Mat3b noisy = ExposeRgb(radiance, 1.0, 3.0, 7);
   const double level = 255 * LinearToSrgb(0.2f);  // before rounding
   double sum = 0, sum2 = 0;
@@ -244,7 +247,10 @@ TEST(RgbCamera, AutoExposurePutsTheBrightEndAtNinetyPercent) {
     radiance(i / 100, i % 100) = cv::Vec3f(y, y, y);
   }
   EXPECT_NEAR(AutoExposure(radiance), 0.9 / 0.98, 0.9 / 0.98 * 0.011);
-  EXPECT_EQ(AutoExposure(cv::Mat3f(10, 10, cv::Vec3f(0, 0, 0))), 1.0);
+  EXPECT_EQ(AutoExposure(cv::Mat3f(10, 10, cv::Vec3f(0, 0, 0))), 0.0);  // nothing lit
+  cv::Mat3f blinding(10, 10, cv::Vec3f(0, 0, 0));
+  blinding(0, 0) = cv::Vec3f(std::numeric_limits<float>::infinity(), 0, 0);
+  EXPECT_EQ(AutoExposure(blinding), 0.0);  // an infinite light is no bright end
 }
 
 TEST(RgbCamera, ReadsItsJsonAndRejectsBadFields) {

@@ -578,6 +578,13 @@ TEST_F(GltfSceneTest, LightErrors) {
   ExpectInputError(
       with_light({{"type", "point"}, {"color", {1, 1}}}, {{"light", 0}}).WriteGltf(dir_, "color"),
       "color");
+  ExpectInputError(with_light({{"type", "directional"}, {"intensity", 1e39}}, {{"light", 0}})
+                       .WriteGltf(dir_, "blinding"),
+                   "intensity");
+  Gltf hard =
+      with_light({{"type", "spot"}, {"spot", {{"innerConeAngle", 0.5}, {"outerConeAngle", 0.5}}}},
+                 {{"light", 0}});
+  EXPECT_EQ(LoadGltfScene(hard.WriteGltf(dir_, "hard")).lights.size(), 1u);  // a hard-edged spot
   ExpectInputError(
       with_light({{"type", "spot"}, {"spot", {{"innerConeAngle", 0.6}, {"outerConeAngle", 0.5}}}},
                  {{"light", 0}})

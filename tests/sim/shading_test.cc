@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace floorbench::sim {
 namespace {
@@ -46,6 +47,33 @@ TEST(Shading, TextureRepeatsAndInterpolatesInLinearLight) {
   // Halfway between red and green, and across the wrap from green back to red.
   EXPECT_TRUE(SampleTexture(t, {0.5f, 0.25f}).isApprox(Eigen::Vector3f(0.5f, 0.5f, 0)));
   EXPECT_TRUE(SampleTexture(t, {1.0f, 0.25f}).isApprox(Eigen::Vector3f(0.5f, 0.5f, 0)));
+}
+
+TEST(Shading, FarOutTextureCoordinatesKeepTheirDetail) {
+  const cv::Mat3b t = TwoByTwo();
+  for (const float u : {0.1f, 0.37f, 0.62f, 0.9f}) {
+    const Eigen::Vector3f near = SampleTexture(t, {u, 0.3f});
+    // 4096 repeats out a float still holds the fraction to 5e-4: the lookup must keep it.
+    EXPECT_TRUE(SampleTexture(t, {u + 4096.f, 0.3f - 8192.f}).isApprox(near, 1e-2f)) << u;
+  }
+  EXPECT_TRUE(SampleTexture(t, {1e36f, 0.25f}).allFinite());
+  // Through a triangle: UVs thousands of repeats out give the albedo of the same UVs near 0.
+  Scene scene;
+  scene.textures = {TwoByTwo()};
+  Material material;
+  material.texture = 0;
+  scene.materials = {material};
+  Mesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
+  mesh.uvs = {{0.1f, 0.1f}, {0.9f, 0.1f}, {0.1f, 0.9f}};
+  mesh.triangles = {{0, 1, 2}};
+  mesh.material = 0;
+  Mesh far = mesh;
+  for (Eigen::Vector2f& uv : far.uvs) uv += Eigen::Vector2f(4096.f, -8192.f);
+  for (const auto& [b1, b2] : {std::pair{0.3f, 0.2f}, std::pair{0.05f, 0.7f}}) {
+    EXPECT_TRUE(SurfaceAlbedo(scene, far, 0, b1, b2)
+                    .isApprox(SurfaceAlbedo(scene, mesh, 0, b1, b2), 1e-3f));
+  }
 }
 
 TEST(Shading, AlbedoIsTheBaseColourTimesTheTextureAtTheBarycentre) {
@@ -96,9 +124,13 @@ TEST(Shading, SpotConeIsFullInsideAndDarkOutside) {
   const double inside = 2 * std::tan(0.15), outside = 2 * std::tan(0.45);
   EXPECT_NEAR(SampleLight(spot, {inside, 0, 0}).irradiance.x(), 4 / (4 + inside * inside), 1e-12);
   EXPECT_EQ(SampleLight(spot, {outside, 0, 0}).irradiance.x(), 0.0);
-  const double between = SampleLight(spot, {2 * std::tan(0.3), 0, 0}).irradiance.x();
-  EXPECT_GT(between, 0.0);
-  EXPECT_LT(between, 4 / (4 + std::pow(2 * std::tan(0.3), 2)));
+  // In the penumbra: KHR_lights_punctual's ((cos - cos_outer) / (cos_inner - cos_outer))^2.
+  const double x = 2 * std::tan(0.3), d2 = 4 + x * x;
+  const double blend = (std::cos(0.3) - std::cos(0.4)) / (std::cos(0.2) - std::cos(0.4));
+  EXPECT_NEAR(SampleLight(spot, {x, 0, 0}).irradiance.x(), blend * blend * 4 / d2, 1e-12);
+  spot.inner_cone_rad = spot.outer_cone_rad;  // a hard-edged spot (Blender writes these)
+  EXPECT_NEAR(SampleLight(spot, {inside, 0, 0}).irradiance.x(), 4 / (4 + inside * inside), 1e-12);
+  EXPECT_EQ(SampleLight(spot, {outside, 0, 0}).irradiance.x(), 0.0);
 }
 
 TEST(Shading, DirectionalLightIsTheSameEverywhere) {

@@ -91,7 +91,12 @@ TEST_F(TrajectoryTest, FilesAndTheirErrors) {
            {"t2.json", R"({"type": "waypoints", "waypoints": [[0, 0]]})"},
            {"t3.json", R"({"type": "static", "poses": []})"},
            {"t4.json", "not json"},
-           {"r1.json", R"({"height_m": -1})"}}) {
+           {"t5.json", R"({"type": "waypoints", "waypoints": [[0, 0], [0, 3e6]]})"},  // too long
+           {"t6.json", R"({"type": "waypoints", "waypoints": [[0, 0], [0, 1]], "fsp": 3})"},
+           {"t7.json", R"({"type": "static", "poses": [{"x": 0, "yaw_deg": 3}]})"},
+           {"t8.json", R"({"type": "static", "poses": [{}], "disturbance": {"seed": -1}})"},
+           {"r1.json", R"({"height_m": -1})"},
+           {"r2.json", R"({"heigth_m": 3})"}}) {
     const std::string path = WriteText(name, text);
     try {
       if (name[0] == 'r') {

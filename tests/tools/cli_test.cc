@@ -305,6 +305,22 @@ TEST_F(RenderTest, RigHeightCountsFromTheScenesFloor) {
               0.5 * 580 / ((479 - 239.5) * std::cos(phi) + 580 * std::sin(phi)), 1e-4);
 }
 
+// A first frame that sees nothing must not fix the exposure: the next lit frame sets it.
+TEST_F(RenderTest, ADarkFirstFrameLeavesTheExposureOpen) {
+  const std::string scene = Room();
+  WriteText("away.json", R"({"type": "static", "poses": [{"x": 1000, "z": 0, "yaw": 0},
+                                                         {"x": 0, "z": 0, "yaw": 0}]})");
+  ASSERT_EQ(Floorbench("render --scene " + scene + " --trajectory " + P("away.json") +
+                       " --sensor none --out " + P("dark"))
+                .code,
+            0);
+  const nlohmann::json sequence = nlohmann::json::parse(Slurp(P("dark/sequence.json")));
+  EXPECT_NE(sequence["rgb_camera"]["exposure_used"].get<double>(), 1.0);
+  const cv::Mat lit = cv::imread(P("dark/rgb/000001.png"));
+  EXPECT_LT(cv::mean(lit.rowRange(400, 480))[1], 250);  // not blown out
+  EXPECT_GT(cv::mean(lit.rowRange(400, 480))[1], 60);
+}
+
 TEST_F(RenderTest, RigFileSetsTheRgbCameraAndNoRgbSkipsIt) {
   const std::string scene = Room();
   WriteText("rig.json", R"({"height_m": 0.5, "pitch_deg": 15,
@@ -318,6 +334,10 @@ TEST_F(RenderTest, RigFileSetsTheRgbCameraAndNoRgbSkipsIt) {
   ASSERT_EQ(Floorbench("render --scene " + scene + " --no-rgb --out " + P("none")).code, 0);
   EXPECT_FALSE(fs::exists(P("none/rgb")));
   EXPECT_FALSE(nlohmann::json::parse(Slurp(P("none/sequence.json"))).contains("rgb_camera"));
+  ExpectBadInput(Floorbench("render --scene " + scene + " --out " + P("slash") + "/ --rig " +
+                            WriteText("typo.json", R"({"pitch": 20})")),
+                 "typo.json", "pitch");
+  EXPECT_FALSE(fs::exists(P("slash")));
   WriteText("bad_rig.json", R"({"rgb_camera": {"supersample": 0}})");
   ExpectBadInput(
       Floorbench("render --scene " + scene + " --rig " + P("bad_rig.json") + " --out " + P("bad")),

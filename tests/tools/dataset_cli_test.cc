@@ -74,6 +74,13 @@ TEST_F(DatasetCliTest, GroundOnlyFrameCalibratesA1AtTheRecipesRig) {
   const cv::Mat labels = cv::imread(out + "/ground_only/labels/000000.png", cv::IMREAD_UNCHANGED);
   EXPECT_EQ(cv::countNonZero(labels > 1), 0);  // floor, and sky above the horizon
   EXPECT_GT(cv::countNonZero(labels == 1), 0.85 * labels.total());
+  // The reference frame has noise of its own, not frame 0's: compare floor pixels both read.
+  const cv::Mat a = cv::imread(out + "/depth/000000.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat b = cv::imread(out + "/ground_only/depth/000000.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat frame_labels = cv::imread(out + "/labels/000000.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat both = (a > 0) & (b > 0) & (frame_labels == 1);
+  ASSERT_GT(cv::countNonZero(both), 10000);
+  EXPECT_LT(cv::countNonZero((a == b) & both), 0.9 * cv::countNonZero(both));
   const test::Outcome run = Floorbench("calibrate --depth " + out +
                                        "/ground_only/depth/000000.png --out " + Path("ref.json"));
   EXPECT_EQ(run.code, 0) << run.err;

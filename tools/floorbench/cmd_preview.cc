@@ -26,6 +26,12 @@ cv::Mat3b Captioned(const cv::Mat3b& panel, const std::string& text) {
   return out;
 }
 
+std::string Format(const char* pattern, double a, double b) {
+  char text[96];
+  std::snprintf(text, sizeof text, pattern, a, b);
+  return text;
+}
+
 }  // namespace
 
 int RunPreview(const PreviewArgs& args) {
@@ -49,15 +55,19 @@ int RunPreview(const PreviewArgs& args) {
   const DepthImage sensed = sim::ApplySensorModel(exact, sensor, k, 1);
   const cv::Mat3f radiance = sim::RenderRadiance(
       caster, rig.rgb, world_from_camera * rig.rgb.DepthFromRgb(), scene.lights);
-  cv::Mat3b rgb = sim::ExposeRgb(radiance, sim::AutoExposure(radiance), rig.rgb.noise_sigma, 1);
+  double exposure = rig.rgb.exposure > 0 ? rig.rgb.exposure : sim::AutoExposure(radiance);
+  if (!(exposure > 0)) exposure = 1.0;  // nothing lit in view
+  cv::Mat3b rgb = sim::ExposeRgb(radiance, exposure, rig.rgb.noise_sigma, 1);
   cv::resize(rgb, rgb, cv::Size(k.width, k.height), 0, 0, cv::INTER_AREA);
   const double far = std::max(sensor.max_range_m < 100 ? sensor.max_range_m : 0.0, 0.0);
   cv::Mat3b panels;
   cv::hconcat(
-      std::vector<cv::Mat>{Captioned(rgb, "RGB (f 525, 2.5 cm right)"),
-                           Captioned(ColorizeDepth(sensed, 0, far), "depth: " + sensor.name),
-                           Captioned(RenderOverlay(exact.depth, exact.labels),
-                                     "labels: ground / obstacle / drop-off")},
+      std::vector<cv::Mat>{
+          Captioned(rgb, Format("RGB (f %.0f, %.1f cm right)", rig.rgb.intrinsics.fx,
+                                100 * rig.rgb.offset_in_depth_m.x())),
+          Captioned(ColorizeDepth(sensed, 0, far), "depth: " + sensor.name),
+          Captioned(RenderOverlay(exact.depth, exact.labels),
+                    "labels: ground / obstacle / drop-off")},
       panels);
   WriteImageAtomic(panels, args.out);
   std::printf(

@@ -14,7 +14,10 @@ namespace floorbench::cli {
 
 class StagedFolder {
  public:
-  explicit StagedFolder(const std::string& final_path) : final_(final_path) {
+  // "out/" names the folder "out": a trailing slash must not put the staging inside it.
+  explicit StagedFolder(const std::string& final_path)
+      : final_(std::filesystem::path(final_path).lexically_normal()) {
+    if (final_.filename().empty()) final_ = final_.parent_path();
     const std::filesystem::path p = std::filesystem::absolute(final_);
     staging_ =
         p.parent_path() / ("." + p.filename().string() + ".partial-" + std::to_string(::getpid()));
