@@ -44,9 +44,11 @@ void Rig::Check(const std::string& source) const {
   rgb.Check(source + ": rgb_camera");
 }
 
-Rig ReadRig(const std::string& path) { return RigFromJson(ReadJson(path), path); }
+Rig ReadRig(const std::string& path, bool check) {
+  return RigFromJson(ReadJson(path), path, check);
+}
 
-Rig RigFromJson(const Json& j, const std::string& path) {
+Rig RigFromJson(const Json& j, const std::string& path, bool check) {
   if (!j.is_object()) throw InputError(path + ": a rig is a JSON object");
   JsonOnlyKeys(j, {"height_m", "pitch_deg", "roll_deg", "yaw_offset_deg", "rgb_camera"}, path);
   Rig rig;
@@ -55,7 +57,7 @@ Rig RigFromJson(const Json& j, const std::string& path) {
   rig.roll_deg = Number(j, "roll_deg", rig.roll_deg, path);
   rig.yaw_offset_deg = Number(j, "yaw_offset_deg", rig.yaw_offset_deg, path);
   if (j.contains("rgb_camera")) rig.rgb = ReadRgbCamera(j["rgb_camera"], path + ": rgb_camera");
-  rig.Check(path);
+  if (check) rig.Check(path);
   return rig;
 }
 

@@ -23,8 +23,9 @@ struct Rig {
   void Check(const std::string& source = "rig") const;  // throws InputError
 };
 // JSON: height_m, pitch_deg, roll_deg, yaw_offset_deg and an optional "rgb_camera" object.
-Rig ReadRig(const std::string& path);
-Rig RigFromJson(const nlohmann::json& j, const std::string& source);  // the same, parsed
+// With check = false the values are only read, for callers that override some and Check() after.
+Rig ReadRig(const std::string& path, bool check = true);
+Rig RigFromJson(const nlohmann::json& j, const std::string& source, bool check = true);
 
 // The robot on the floor: position (x, z) and heading (yaw; 0 faces world +z).
 struct RobotPose {

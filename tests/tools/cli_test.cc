@@ -331,6 +331,15 @@ TEST_F(RenderTest, RigFileSetsTheRgbCameraAndNoRgbSkipsIt) {
           .code,
       0);
   EXPECT_EQ(cv::imread(P("small/rgb/000000.png")).cols, 320);
+  // A rig value out of range is fine when the command line overrides it.
+  WriteText("tall.json", R"({"height_m": 12, "pitch_deg": 15})");
+  EXPECT_EQ(Floorbench("render --scene " + scene + " --rig " + P("tall.json") +
+                       " --height 0.5 --no-rgb --out " + P("tall"))
+                .code,
+            0);
+  ExpectBadInput(Floorbench("render --scene " + scene + " --rig " + P("tall.json") +
+                            " --no-rgb --out " + P("tall2")),
+                 "tall.json", "height_m");
   ASSERT_EQ(Floorbench("render --scene " + scene + " --no-rgb --out " + P("none")).code, 0);
   EXPECT_FALSE(fs::exists(P("none/rgb")));
   EXPECT_FALSE(nlohmann::json::parse(Slurp(P("none/sequence.json"))).contains("rgb_camera"));

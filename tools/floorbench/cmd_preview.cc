@@ -37,7 +37,8 @@ std::string Format(const char* pattern, double a, double b) {
 int RunPreview(const PreviewArgs& args) {
   if (!cv::haveImageWriter(args.out)) throw InputError(args.out + ": not an image file name");
   sim::Rig rig;
-  if (!args.rig.empty()) rig = sim::ReadRig(args.rig);
+  if (!args.rig.empty())
+    rig = sim::ReadRig(args.rig, /*check=*/false);  // checked after the overrides
   if (args.height) rig.height_m = *args.height;
   if (args.pitch) rig.pitch_deg = *args.pitch;
   if (args.roll) rig.roll_deg = *args.roll;

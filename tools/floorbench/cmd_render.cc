@@ -25,7 +25,8 @@ int RunRender(const RenderArgs& args) {
   }
   sim::Shot shot;
   shot.scene_path = args.scene;
-  if (!args.rig.empty()) shot.rig = sim::ReadRig(args.rig);
+  if (!args.rig.empty())
+    shot.rig = sim::ReadRig(args.rig, /*check=*/false);  // checked after the overrides
   if (args.height) shot.rig.height_m = *args.height;
   if (args.pitch) shot.rig.pitch_deg = *args.pitch;
   if (args.roll) shot.rig.roll_deg = *args.roll;
