@@ -105,6 +105,22 @@ void SetRay(const Eigen::Vector3d& from, const Eigen::Vector3d& dir, float tfar,
   r->flags[i] = 0;
 }
 
+// Flush-to-zero for one tile, the thread's own mode restored after, so no thread keeps it
+// whatever the task scheduler does with floating-point settings.
+class FlushDenormals {
+ public:
+  FlushDenormals() : saved_(_mm_getcsr()) {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  }
+  ~FlushDenormals() { _mm_setcsr(saved_); }
+  FlushDenormals(const FlushDenormals&) = delete;
+  FlushDenormals& operator=(const FlushDenormals&) = delete;
+
+ private:
+  unsigned saved_;
+};
+
 void OnEmbreeError(void* message, RTCError code, const char* text) {
   if (code != RTC_ERROR_NONE && message != nullptr) {
     *static_cast<std::string*>(message) = text != nullptr ? text : "unknown Embree error";
@@ -198,8 +214,7 @@ void RayCaster::CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wor
                          CastResult* out) const {
   using P = Packet<N>;
   // Embree's advice: denormals slow traversal and never matter for rendering.
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  const FlushDenormals flush;
   const Eigen::Matrix3d rotation = world_from_camera.linear();
   const Eigen::Vector3d origin = world_from_camera.translation();
   const Eigen::Vector3d projector = origin + options.projector_offset_m * rotation.col(0);
@@ -266,8 +281,7 @@ void RayCaster::ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wo
                           const std::vector<Light>& lights, const ShadeOptions& options, int x0,
                           int y0, int x1, int y1, cv::Mat3f* out) const {
   using P = Packet<N>;
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  const FlushDenormals flush;
   const Eigen::Matrix3d rotation = world_from_camera.linear();
   const Eigen::Vector3d origin = world_from_camera.translation();
   RTCIntersectContext context;
