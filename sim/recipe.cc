@@ -76,6 +76,19 @@ Scene GroundOnlyScene(double floor_y) {
 
 }  // namespace
 
+int ShotFrames(const RecipeShot& shot, int max_frames) {
+  const int own = shot.frames > 0
+                      ? shot.frames
+                      : std::max<int>(1, static_cast<int>(shot.trajectory.robot.size()));
+  return max_frames > 0 ? std::min(own, max_frames) : own;
+}
+
+int RecipeFrames(const Recipe& recipe, int max_frames) {
+  int frames = 0;
+  for (const RecipeShot& shot : recipe.shots) frames += ShotFrames(shot, max_frames);
+  return frames;
+}
+
 Recipe ReadRecipe(const std::string& path) {
   const Json j = ReadJsonFile(path);
   if (!j.is_object()) throw InputError(path + ": a recipe is a JSON object");
@@ -158,12 +171,7 @@ MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const 
     shot.rig.rgb.intrinsics = ScaledIntrinsics(r.rig.rgb.intrinsics, options.scale);
     shot.rig.rgb.Check(r.scene + ": rgb_camera at --scale " + std::to_string(options.scale));
     shot.trajectory = r.trajectory;
-    shot.frames = r.frames;
-    if (options.max_frames > 0) {
-      const int own =
-          r.frames > 0 ? r.frames : std::max<int>(1, static_cast<int>(r.trajectory.robot.size()));
-      shot.frames = std::min(own, options.max_frames);
-    }
+    shot.frames = options.max_frames > 0 ? ShotFrames(r, options.max_frames) : r.frames;
     shots.push_back(shot);
   }
   MakeSummary summary;

@@ -19,6 +19,13 @@ struct RecipeShot {
   int frames = 0;         // 0: the trajectory's own count
 };
 
+// The frames a shot renders: its own count (`frames`, else its trajectory's, at least 1),
+// capped at `max_frames` when that is > 0.
+int ShotFrames(const RecipeShot& shot, int max_frames = 0);
+// The frames of the whole recipe under the same cap.
+struct Recipe;
+int RecipeFrames(const Recipe& recipe, int max_frames = 0);
+
 // A recipe file (scenes/recipes/NAME.json), documented in docs/datasets.md:
 //   {"name": "...", "description": "...", "sensor": "kinect", "seed": 1, "ground_only": true,
 //    "rgb": true, "shots": [{"scene": "office", "rig": {...}, "trajectory": {...},

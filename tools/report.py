@@ -175,7 +175,7 @@ def claims(runs):
     return out
 
 
-def table(runs, experiment):
+def table(runs):
     rows = []
     for dataset in ["dataset1", "dataset2", "dataset3", "dataset4"]:
         for method in ["a1", "a2", "a3", "vdisp", "plane"]:
@@ -256,7 +256,7 @@ def main():
         figures.append(("Dataset 4 frames painted: truth, A2, V-disparity, plane (cf. Fig. 3)",
                         "fig3_dataset4_overlays.jpg"))
     verdicts = claims(runs)
-    header, rows = table(runs, experiment)
+    header, rows = table(runs)
     rej_header, rej_rows = rejection_rows(runs)
     cap = experiment.get("frames_cap", 0)
     scope = ("every frame" if not cap else "at most %d frames a shot" % cap) + \

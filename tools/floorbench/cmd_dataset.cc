@@ -38,12 +38,8 @@ int RunDatasetList(const DatasetArgs& args) {
   const std::string scenes = ScenesDir(args.scenes);
   for (const std::string& name : sim::ListRecipes(scenes)) {
     const sim::Recipe recipe = sim::ReadRecipe(sim::RecipePath(name, scenes));
-    int frames = 0;
-    for (const sim::RecipeShot& shot : recipe.shots) {
-      frames += shot.frames > 0 ? shot.frames
-                                : std::max<int>(1, static_cast<int>(shot.trajectory.robot.size()));
-    }
-    std::printf("%-18s %4d frames  %s\n", name.c_str(), frames, recipe.description.c_str());
+    std::printf("%-18s %4d frames  %s\n", name.c_str(), sim::RecipeFrames(recipe),
+                recipe.description.c_str());
   }
   return 0;
 }

@@ -44,13 +44,7 @@ Found Inspect(const std::string& name, const fs::path& folder, const ExperimentA
     if (sequence.value("format", "") != "floorbench-sequence/1") return Found::kForeign;
     // The frame count and image width the recipe gives under these --frames and --scale.
     const sim::Recipe recipe = sim::ReadRecipe(sim::RecipePath(name, ScenesDir(args.scenes)));
-    std::size_t frames = 0;
-    for (const sim::RecipeShot& shot : recipe.shots) {
-      const int own = shot.frames > 0
-                          ? shot.frames
-                          : std::max<int>(1, static_cast<int>(shot.trajectory.robot.size()));
-      frames += static_cast<std::size_t>(args.frames > 0 ? std::min(own, args.frames) : own);
-    }
+    const auto frames = static_cast<std::size_t>(sim::RecipeFrames(recipe, args.frames));
     const int width = ScaledIntrinsics(KinectV1DepthIntrinsics(), args.scale).width;
     const bool same = sequence.at("frames").size() == frames &&
                       sequence.at("depth_camera").at("width").get<int>() == width;

@@ -19,6 +19,15 @@ void AddRigOptions(CLI::App* cmd, std::string* rig, std::optional<double>* heigh
   cmd->add_option("--roll", *roll, "Camera roll, right side down positive (deg)");
 }
 
+// How much of a recipe to render and where its scenes are: dataset make and experiment share it.
+void AddRecipeOptions(CLI::App* cmd, int* frames, double* scale, std::string* scenes) {
+  cmd->add_option("--frames", *frames, "At most this many frames per shot (0 = all)")
+      ->capture_default_str();
+  cmd->add_option("--scale", *scale, "Image size factor (0.25 = 160x120)")->capture_default_str();
+  cmd->add_option("--scenes", *scenes,
+                  "Scenes folder (default: $FLOORBENCH_SCENES, else the source tree's scenes/)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -95,11 +104,7 @@ int main(int argc, char** argv) {
   experiment_cmd->add_option("--out", experiment.out, "Report folder")->capture_default_str();
   experiment_cmd->add_option("--data", experiment.data,
                              "Where the datasets are rendered or reused (default OUT/data)");
-  experiment_cmd->add_option("--frames", experiment.frames,
-                             "At most this many frames per shot (0 = all; quick looks)");
-  experiment_cmd->add_option("--scale", experiment.scale, "Image size factor")
-      ->capture_default_str();
-  experiment_cmd->add_option("--scenes", experiment.scenes, "Scenes folder (see dataset)");
+  AddRecipeOptions(experiment_cmd, &experiment.frames, &experiment.scale, &experiment.scenes);
 
   SweepArgs sweep;
   CLI::App* sweep_cmd = app.add_subcommand(
@@ -116,18 +121,12 @@ int main(int argc, char** argv) {
   dataset_cmd->require_subcommand(1);
   CLI::App* dataset_list = dataset_cmd->add_subcommand("list", "List the recipes");
   CLI::App* dataset_make = dataset_cmd->add_subcommand("make", "Render a recipe into a folder");
-  for (CLI::App* sub : {dataset_list, dataset_make}) {
-    sub->add_option("--scenes", dataset.scenes,
-                    "Scenes folder (default: $FLOORBENCH_SCENES, else the source tree's scenes/)");
-  }
+  dataset_list->add_option("--scenes", dataset.scenes,
+                           "Scenes folder (default: $FLOORBENCH_SCENES, else scenes/)");
   dataset_make->add_option("name", dataset.name, "Recipe name (dataset list) or recipe .json")
       ->required();
   dataset_make->add_option("--out", dataset.out, "New dataset folder (default: the recipe's name)");
-  dataset_make
-      ->add_option("--frames", dataset.frames, "At most this many frames per shot (0 = all)")
-      ->capture_default_str();
-  dataset_make->add_option("--scale", dataset.scale, "Image size factor (0.25 = 160x120)")
-      ->capture_default_str();
+  AddRecipeOptions(dataset_make, &dataset.frames, &dataset.scale, &dataset.scenes);
   dataset_make->add_flag("--no-rgb", dataset.no_rgb, "Skip the RGB camera");
 
   PreviewArgs preview;
