@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace floorbench {
 
@@ -40,5 +41,30 @@ class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// What every Options::Check() throws: the offending field's key and the problem, never where the
+// value came from. The boundary that read the value (a file, a JSON path, a flag) names it, with
+// CheckAt or by catching this; uncaught, it is a programmer error.
+class OptionError : public std::invalid_argument {
+ public:
+  OptionError(std::string key, std::string problem)
+      : std::invalid_argument(key + ": " + problem), key_(std::move(key)),
+        problem_(std::move(problem)) {}
+  const std::string& key() const { return key_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string key_, problem_;
+};
+
+// options.Check(), with a failure turned into an InputError that names `source` first.
+template <typename Options>
+void CheckAt(const Options& options, const std::string& source) {
+  try {
+    options.Check();
+  } catch (const OptionError& e) {
+    throw InputError(source + ": " + e.what());
+  }
+}
 
 }  // namespace floorbench
