@@ -1,7 +1,7 @@
 floorbench_add_library(floorbench_core
   SOURCES
     analytic_scene.cc camera.cc curve.cc curve_detectors.cc depth_io.cc evaluation.cc metrics.cc
-    overlay.cc plane_detector.cc roll_compensated.cc segmentation.cc threshold.cc types.cc
-    vdisparity.cc
+    overlay.cc plane_detector.cc roll_compensated.cc segmentation.cc sequence.cc threshold.cc
+    types.cc vdisparity.cc
   DEPS Eigen3::Eigen Ceres::ceres ${OpenCV_LIBS})
 target_include_directories(floorbench_core PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -2,13 +2,11 @@
 
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <random>
 
 namespace floorbench {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Slab test: entry and exit ray parameters of an axis-aligned box, or false if missed.
@@ -65,27 +63,6 @@ Hit CastRay(const AnalyticScene& scene, const Eigen::Vector3d& o, const Eigen::V
 }
 
 }  // namespace
-
-CameraPose CameraPose::FromRig(double height_m, double pitch_deg, double roll_deg) {
-  CameraPose pose;
-  pose.height_m = height_m;
-  pose.pitch_deg = pitch_deg;
-  pose.roll_deg = roll_deg;
-  return pose;
-}
-
-Eigen::Isometry3d CameraPose::WorldFromCamera() const {
-  // Level camera: x right = -X (world left is +X when Y is up and Z forward), y down = -Y, z = +Z.
-  const Eigen::Matrix3d level = Eigen::Vector3d(-1, -1, 1).asDiagonal();
-  const Eigen::Matrix3d rotation =
-      Eigen::AngleAxisd(yaw_deg * kDegToRad, Eigen::Vector3d::UnitY()).toRotationMatrix() * level *
-      Eigen::AngleAxisd(-pitch_deg * kDegToRad, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-      Eigen::AngleAxisd(roll_deg * kDegToRad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
-  world_from_camera.linear() = rotation;
-  world_from_camera.translation() = Eigen::Vector3d(x_m, height_m, z_m);
-  return world_from_camera;
-}
 
 AnalyticFrame RenderAnalytic(const AnalyticScene& scene, const CameraPose& pose,
                              const CameraIntrinsics& k) {

@@ -12,18 +12,6 @@
 
 namespace floorbench {
 
-// World frame as glTF: y up, metres, floor at y = 0. At yaw 0 the robot faces world +z.
-struct CameraPose {
-  double height_m = 0.6;
-  double pitch_deg = 20.0;  // down is positive
-  double roll_deg = 0.0;    // rotation about the optical axis; the right side down is positive
-  double x_m = 0.0, z_m = 0.0, yaw_deg = 0.0;
-  // A camera at the world origin with this height, pitch and roll.
-  static CameraPose FromRig(double height_m, double pitch_deg, double roll_deg = 0);
-  // Camera frame as OpenCV: x right, y down, z forward.
-  Eigen::Isometry3d WorldFromCamera() const;
-};
-
 struct AnalyticBox {  // an obstacle, axis-aligned in the world
   Eigen::Vector3d min, max;
 };

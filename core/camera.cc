@@ -3,25 +3,51 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "core/types.h"
 
 namespace floorbench {
+namespace {
 
-void CameraIntrinsics::Check(const std::string& source, bool require_size) const {
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+constexpr int kMaxSide = 16384;
+
+}  // namespace
+
+void CameraIntrinsics::Check(bool require_size) const {
   auto finite_positive = [](double x) { return std::isfinite(x) && x > 0.0; };
-  if (!finite_positive(fx) || !finite_positive(fy)) {
-    throw InputError(source + ": focal lengths fx, fy must be positive and finite");
-  }
-  if (!std::isfinite(cx) || !std::isfinite(cy)) {
-    throw InputError(source + ": principal point cx, cy must be finite");
-  }
+  if (!finite_positive(fx)) throw OptionError("fx", "focal length must be positive and finite");
+  if (!finite_positive(fy)) throw OptionError("fy", "focal length must be positive and finite");
+  if (!std::isfinite(cx)) throw OptionError("cx", "principal point must be finite");
+  if (!std::isfinite(cy)) throw OptionError("cy", "principal point must be finite");
   if (!require_size && width == 0 && height == 0) return;
-  if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {
-    throw InputError(source + ": width and height must be in 1..16384");
-  }
+  const std::string range = "must be in 1.." + std::to_string(kMaxSide);
+  if (width <= 0 || width > kMaxSide) throw OptionError("width", range);
+  if (height <= 0 || height > kMaxSide) throw OptionError("height", range);
+}
+
+CameraPose CameraPose::FromRig(double height_m, double pitch_deg, double roll_deg) {
+  CameraPose pose;
+  pose.height_m = height_m;
+  pose.pitch_deg = pitch_deg;
+  pose.roll_deg = roll_deg;
+  return pose;
+}
+
+Eigen::Isometry3d CameraPose::WorldFromCamera() const {
+  // Level camera: x right = -X (world left is +X when Y is up and Z forward), y down = -Y, z = +Z.
+  const Eigen::Matrix3d level = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(yaw_deg * kDegToRad, Eigen::Vector3d::UnitY()).toRotationMatrix() * level *
+      Eigen::AngleAxisd(-pitch_deg * kDegToRad, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+      Eigen::AngleAxisd(roll_deg * kDegToRad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  world_from_camera.linear() = rotation;
+  world_from_camera.translation() = Eigen::Vector3d(x_m, height_m, z_m);
+  return world_from_camera;
 }
 
 CameraIntrinsics KinectV1DepthIntrinsics() { return CameraIntrinsics{}; }
@@ -102,7 +128,7 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
   k.width = size("width", "image_width");
   k.height = size("height", "image_height");
   if ((k.width == 0) != (k.height == 0)) throw InputError(path + ": give both width and height");
-  k.Check(path, /*require_size=*/false);
+  CheckAt(k, path, /*require_size=*/false);
   return k;
 }
 

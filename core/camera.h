@@ -1,7 +1,8 @@
-// Pinhole intrinsics of a depth camera, with the Kinect v1 defaults.
+// Pinhole intrinsics of a depth camera, with the Kinect v1 defaults, and where a camera stands.
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 
 namespace floorbench {
@@ -14,9 +15,9 @@ struct CameraIntrinsics {
   int width = 640;
   int height = 480;
 
-  // Throws InputError naming `source` when a value is not usable. Without require_size, width =
-  // height = 0 is accepted and means "take the size from the frames".
-  void Check(const std::string& source = "intrinsics", bool require_size = true) const;
+  // Throws OptionError naming the key (fx, fy, cx, cy, width, height) when a value is not usable.
+  // Without require_size, width = height = 0 is accepted and means "take the size from the frames".
+  void Check(bool require_size = true) const;
 
   // Ray through pixel (u, v) with z = 1, in the camera frame (x right, y down, z forward).
   Eigen::Vector3d Ray(double u, double v) const { return {(u - cx) / fx, (v - cy) / fy, 1.0}; }
@@ -24,6 +25,18 @@ struct CameraIntrinsics {
     return {fx * p_in_camera.x() / p_in_camera.z() + cx,
             fy * p_in_camera.y() / p_in_camera.z() + cy};
   }
+};
+
+// World frame as glTF: y up, metres, floor at y = 0. At yaw 0 the robot faces world +z.
+struct CameraPose {
+  double height_m = 0.6;
+  double pitch_deg = 20.0;  // down is positive
+  double roll_deg = 0.0;    // rotation about the optical axis; the right side down is positive
+  double x_m = 0.0, z_m = 0.0, yaw_deg = 0.0;
+  // A camera at the world origin with this height, pitch and roll.
+  static CameraPose FromRig(double height_m, double pitch_deg, double roll_deg = 0);
+  // Camera frame as OpenCV: x right, y down, z forward.
+  Eigen::Isometry3d WorldFromCamera() const;
 };
 
 // Kinect v1 depth camera: 640x480, f = 580 px (Bohg et al.'s render_kinect, Blensor).

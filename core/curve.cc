@@ -160,11 +160,7 @@ bool DoubleExponential::IsFinite() const {
   return std::isfinite(a) && std::isfinite(b) && std::isfinite(c) && std::isfinite(d);
 }
 
-void CurveFitOptions::Check() const {
-  if (max_iterations < 1) throw std::invalid_argument("CurveFitOptions: max_iterations < 1");
-  if (!(loss_scale_m >= 0)) throw std::invalid_argument("CurveFitOptions: loss_scale_m < 0");
-  if (min_points < 4) throw std::invalid_argument("CurveFitOptions: min_points < 4");
-}
+void CurveFitOptions::Check() const { CheckFields(*this); }
 
 CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
                                      const std::vector<double>& depths,

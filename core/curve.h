@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/fields.h"
 #include "core/types.h"
 
 namespace floorbench {
@@ -21,6 +22,14 @@ struct CurveFitOptions {
   int min_points = 8;
   void Check() const;
 };
+
+template <typename V>
+void Fields(V& v, CurveFitOptions& o) {
+  v.Int("max_iterations", o.max_iterations, AtLeast(1), "solver iterations at most");
+  v.Num("loss_scale_m", o.loss_scale_m, AtLeast(0),
+        "Cauchy loss scale, m of depth; 0 = plain least squares (the paper's)");
+  v.Int("min_points", o.min_points, AtLeast(4), "fewer points to fit: too_few_points");
+}
 
 struct CurveFitSummary {
   Status status = Status::kFitFailed;

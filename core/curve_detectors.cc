@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
 
 #include "core/depth_io.h"
 
@@ -62,20 +61,10 @@ std::vector<float> MedianFilter(const std::vector<float>& in, int window) {
 }  // namespace
 
 void PitchCompensatedOptions::Check() const {
-  threshold.Check();
-  fit.Check();
-  if (median_window < 1 || median_window % 2 == 0) {
-    throw std::invalid_argument("PitchCompensatedOptions: median_window must be odd and >= 1");
-  }
-  if (min_valid_per_row < 1) throw std::invalid_argument("min_valid_per_row must be >= 1");
-  if (max_fit_rows < 8) throw std::invalid_argument("max_fit_rows must be >= 8");
-  if (!(refit_window_m > 0) || !(refit_window_steps >= 0)) {
-    throw std::invalid_argument("PitchCompensatedOptions: refit window must be positive");
-  }
-  if (plateau_tolerance_m < 0 || plateau_tolerance_fraction < 0 || !(reliable_rms_m > 0) ||
-      !(reliable_inlier_fraction >= 0 && reliable_inlier_fraction <= 1)) {
-    throw std::invalid_argument("PitchCompensatedOptions: tolerances must be >= 0");
-  }
+  CheckGroup("threshold", threshold);
+  CheckGroup("fit", fit);
+  CheckFields(*this);
+  if (median_window % 2 == 0) throw OptionError("median_window", "must be odd");
 }
 
 CurveFitSummary CalibrateReferenceCurve(const DepthImage& ground_only,

@@ -25,8 +25,13 @@ CurveFitSummary CalibrateReferenceCurve(const DepthImage& ground_only,
 
 struct FixedPitchOptions {
   ThresholdOptions threshold;  // constant 3 cm of depth by default
-  void Check() const { threshold.Check(); }
+  void Check() const { CheckGroup("threshold", threshold); }
 };
+
+template <typename V>
+void Fields(V& v, FixedPitchOptions& o) {
+  Nested(v, "threshold", o.threshold);
+}
 
 struct CurveDetectionResult : SegmentationResult {
   DoubleExponential curve;
@@ -66,6 +71,28 @@ struct PitchCompensatedOptions {
   double refit_window_steps = 4.0;
   void Check() const;
 };
+
+template <typename V>
+void Fields(V& v, PitchCompensatedOptions& o) {
+  Nested(v, "threshold", o.threshold);
+  Nested(v, "fit", o.fit);
+  v.Int("median_window", o.median_window, AtLeast(1), "odd; median filter of the envelope");
+  v.Int("max_fit_rows", o.max_fit_rows, AtLeast(8), "envelope rows the curve is fitted on");
+  v.Int("min_valid_per_row", o.min_valid_per_row, AtLeast(1),
+        "rows with fewer valid pixels have no envelope value");
+  v.Num("plateau_tolerance_m", o.plateau_tolerance_m, AtLeast(0),
+        "far-wall plateau: rows within this of the highest peak");
+  v.Num("plateau_tolerance_fraction", o.plateau_tolerance_fraction, AtLeast(0),
+        "far-wall plateau: rows within this share of the highest peak");
+  v.Num("reliable_rms_m", o.reliable_rms_m, Above(0), "reliable when the inlier RMS is below");
+  v.Num("reliable_inlier_fraction", o.reliable_inlier_fraction, Between(0, 1),
+        "reliable when at least this share of rows are inliers");
+  v.Bool("refit_on_ground", o.refit_on_ground,
+         "refit on each row's ground depth (ours); false runs the paper's A2");
+  v.Num("refit_window_m", o.refit_window_m, Above(0), "refit window: constant part, m");
+  v.Num("refit_window_steps", o.refit_window_steps, AtLeast(0),
+        "refit window: quantization steps z^2/(8 f b) added");
+}
 
 // The depth envelope, rows counted from `row_offset`: E[i] is for row row_offset + i; 0 = none.
 struct Envelope {

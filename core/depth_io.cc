@@ -62,12 +62,12 @@ cv::Mat ReadRaw(const std::string& path) {
 
 void DepthReadOptions::Check() const {
   if (!std::isfinite(depth_scale) || depth_scale <= 0.0) {
-    throw InputError("--depth-scale must be a positive number of counts per metre");
+    throw OptionError("depth_scale", "must be a positive number of counts per metre");
   }
 }
 
 DepthImage ReadDepth(const std::string& path, const DepthReadOptions& options) {
-  options.Check();
+  CheckAt(options, path);
   if (!fs::exists(path)) throw InputError(path + ": file not found");
   if (!fs::is_regular_file(path)) throw InputError(path + ": not a regular file");
   const std::string ext = Lower(fs::path(path).extension().string());

@@ -14,7 +14,7 @@ namespace floorbench {
 struct DepthReadOptions {
   // Counts per metre of a 16-bit PNG: 1000 for millimetres (Kinect, REP 118), 5000 for TUM RGB-D.
   double depth_scale = 1000.0;
-  void Check() const;
+  void Check() const;  // throws OptionError naming depth_scale
 };
 
 // Reads a 16-bit single-channel PNG (0 = invalid) or a float32 OpenEXR in metres (NaN, inf, 0 or

@@ -94,17 +94,11 @@ GroundPlane GroundPlane::FromPose(double height_m, double pitch_deg, double roll
 }
 
 void PlaneOptions::Check() const {
-  threshold.Check();
-  if (sample_stride_px < 1 || max_iterations < 1 || refine_iterations < 0 || min_inliers < 3) {
-    throw std::invalid_argument("PlaneOptions: stride, iterations and min_inliers out of range");
-  }
-  if (!(confidence > 0 && confidence < 1) || !(inlier_disparity_px > 0) ||
-      !(refine_min_disparity_px > 0)) {
-    throw std::invalid_argument("PlaneOptions: confidence in (0, 1), inlier band > 0");
-  }
-  if (!(max_height_m > min_height_m) || !(max_pitch_deg > min_pitch_deg)) {
-    throw std::invalid_argument("PlaneOptions: empty height or pitch prior");
-  }
+  CheckGroup("threshold", threshold);
+  CheckFields(*this);
+  if (!(max_height_m > min_height_m)) throw OptionError("max_height_m", "must be > min_height_m");
+  if (!(max_pitch_deg > min_pitch_deg))
+    throw OptionError("max_pitch_deg", "must be > min_pitch_deg");
 }
 
 PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics& k,

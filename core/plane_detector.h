@@ -47,6 +47,26 @@ struct PlaneOptions {
   void Check() const;
 };
 
+template <typename V>
+void Fields(V& v, PlaneOptions& o) {
+  Nested(v, "threshold", o.threshold);
+  v.Int("sample_stride_px", o.sample_stride_px, AtLeast(1), "RANSAC uses every n-th pixel");
+  v.Int("max_iterations", o.max_iterations, AtLeast(1), "RANSAC hypotheses at most");
+  v.Num("confidence", o.confidence, OpenBetween(0, 1), "RANSAC adaptive stop");
+  v.Num("inlier_disparity_px", o.inlier_disparity_px, Above(0), "RANSAC inlier band, px");
+  v.Int("refine_iterations", o.refine_iterations, AtLeast(0), "refinement passes");
+  v.Num("refine_min_disparity_px", o.refine_min_disparity_px, Above(0),
+        "refinement band at least, px of disparity");
+  v.Seed("seed", o.seed, "RANSAC sampling seed");
+  v.Num("min_height_m", o.min_height_m, AnyNumber(), "ground prior: camera height at least");
+  v.Num("max_height_m", o.max_height_m, AnyNumber(), "ground prior: camera height at most");
+  v.Num("min_pitch_deg", o.min_pitch_deg, AnyNumber(), "ground prior: pitch at least");
+  v.Num("max_pitch_deg", o.max_pitch_deg, AnyNumber(), "ground prior: pitch at most");
+  v.Num("max_abs_roll_deg", o.max_abs_roll_deg, AnyNumber(), "ground prior: |roll| at most");
+  v.Int("min_inliers", o.min_inliers, AtLeast(3), "fewer inliers: no ground");
+  v.Num("reliable_rms_px", o.reliable_rms_px, AnyNumber(), "reliable when the RMS is below");
+}
+
 struct PlaneDetectionResult : SegmentationResult {
   GroundPlane plane;
   int inliers = 0;

@@ -122,15 +122,12 @@ std::vector<double> CoarseScores(const BinGrid& grid, const std::vector<double>&
 
 void RollCompensatedOptions::Check() const {
   pitch.Check();
-  if (!(angle_step_deg > 0) || !(max_angle_deg >= min_angle_deg)) {
-    throw std::invalid_argument("RollCompensatedOptions: need step > 0 and max >= min");
+  CheckFields(*this);
+  if (!(max_angle_deg >= min_angle_deg)) {
+    throw OptionError("max_angle_deg", "must be >= min_angle_deg");
   }
-  if (std::abs(min_angle_deg) > 89 || std::abs(max_angle_deg) > 89) {
-    throw std::invalid_argument("RollCompensatedOptions: angles must lie in (-90, 90) degrees");
-  }
-  if (!(histogram_bin_m > 0)) throw std::invalid_argument("histogram_bin_m must be > 0");
-  if (search_stride_px < 1 || coarse_stride_px < search_stride_px) {
-    throw std::invalid_argument("need 1 <= search_stride_px <= coarse_stride_px");
+  if (coarse_stride_px < search_stride_px) {
+    throw OptionError("coarse_stride_px", "must be >= search_stride_px");
   }
 }
 

@@ -25,6 +25,20 @@ struct RollCompensatedOptions {
   void Check() const;
 };
 
+// A2's fields and the roll search's, side by side: A3 is A2 on rotated rows.
+template <typename V>
+void Fields(V& v, RollCompensatedOptions& o) {
+  Fields(v, o.pitch);
+  v.Num("min_angle_deg", o.min_angle_deg, Between(-89, 89), "roll search: first angle");
+  v.Num("max_angle_deg", o.max_angle_deg, Between(-89, 89), "roll search: last angle");
+  v.Num("angle_step_deg", o.angle_step_deg, Above(0), "roll search: angle step");
+  v.Num("histogram_bin_m", o.histogram_bin_m, Above(0), "depth bin of each row histogram");
+  v.Int("search_stride_px", o.search_stride_px, AtLeast(1), "roll search: row and sample step");
+  v.Int("coarse_stride_px", o.coarse_stride_px, AtLeast(1),
+        "coarse scoring of every angle: sample step and band height");
+  v.Bool("refine", o.refine, "rescore a quarter-step grid around the best angle");
+}
+
 struct RollSearch {
   std::vector<double> angles_deg;
   std::vector<double> scores;  // sum over rotated rows of each row histogram's peak count

@@ -1,7 +1,6 @@
 #include "core/threshold.h"
 
 #include <cmath>
-#include <stdexcept>
 
 #include "core/types.h"
 
@@ -10,7 +9,7 @@ namespace floorbench {
 ThresholdMode ParseThresholdMode(const std::string& name) {
   if (name == "constant") return ThresholdMode::kConstant;
   if (name == "sensor") return ThresholdMode::kSensorAware;
-  throw InputError("unknown threshold mode '" + name + "' (use constant or sensor)");
+  throw OptionError("mode", "unknown threshold mode '" + name + "' (use constant or sensor)");
 }
 
 std::string ThresholdModeName(ThresholdMode mode) {
@@ -18,14 +17,9 @@ std::string ThresholdModeName(ThresholdMode mode) {
 }
 
 void ThresholdOptions::Check() const {
-  if (!std::isfinite(constant) || constant <= 0) throw InputError("threshold must be positive");
-  if (!std::isfinite(floor_m) || floor_m < 0) throw InputError("threshold floor must be >= 0");
-  if (!std::isfinite(steps) || steps < 0) throw InputError("threshold steps must be >= 0");
+  CheckFields(*this);
   if (mode == ThresholdMode::kSensorAware && floor_m == 0 && steps == 0) {
-    throw InputError("sensor-aware threshold needs a positive floor or step count");
-  }
-  if (sensor.baseline_m <= 0 || sensor.disparity_subpixel <= 0) {
-    throw InputError("sensor baseline and disparity subpixel factor must be positive");
+    throw OptionError("steps", "a sensor-aware threshold needs floor_m > 0 or steps > 0");
   }
 }
 

@@ -2,6 +2,27 @@
 
 namespace floorbench {
 
+std::string_view LabelName(Label label) {
+  switch (label) {
+    case Label::kInvalid:
+      return "invalid";
+    case Label::kGround:
+      return "ground";
+    case Label::kObstacle:
+      return "obstacle";
+    case Label::kDropOff:
+      return "drop_off";
+  }
+  return "unknown";
+}
+
+std::optional<Label> ParseLabelName(std::string_view name) {
+  for (const Label label : {Label::kInvalid, Label::kGround, Label::kObstacle, Label::kDropOff}) {
+    if (name == LabelName(label)) return label;
+  }
+  return std::nullopt;
+}
+
 std::string_view StatusName(Status status) {
   switch (status) {
     case Status::kOk:

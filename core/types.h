@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -23,6 +24,11 @@ enum class Label : std::uint8_t {
 };
 
 constexpr std::uint8_t ToByte(Label label) { return static_cast<std::uint8_t>(label); }
+
+// The one spelling of each label in files and reports: invalid, ground, obstacle, drop_off.
+std::string_view LabelName(Label label);
+// The label a name spells (LabelName's names only), or nullopt.
+std::optional<Label> ParseLabelName(std::string_view name);
 
 // Expected outcomes of a detector, reported in its result rather than thrown.
 enum class Status {
@@ -48,7 +54,8 @@ class InputError : public std::runtime_error {
 class OptionError : public std::invalid_argument {
  public:
   OptionError(std::string key, std::string problem)
-      : std::invalid_argument(key + ": " + problem), key_(std::move(key)),
+      : std::invalid_argument(key + ": " + problem),
+        key_(std::move(key)),
         problem_(std::move(problem)) {}
   const std::string& key() const { return key_; }
   const std::string& problem() const { return problem_; }
@@ -57,11 +64,11 @@ class OptionError : public std::invalid_argument {
   std::string key_, problem_;
 };
 
-// options.Check(), with a failure turned into an InputError that names `source` first.
-template <typename Options>
-void CheckAt(const Options& options, const std::string& source) {
+// options.Check(args...), with a failure turned into an InputError that names `source` first.
+template <typename Options, typename... Args>
+void CheckAt(const Options& options, const std::string& source, const Args&... args) {
   try {
-    options.Check();
+    options.Check(args...);
   } catch (const OptionError& e) {
     throw InputError(source + ": " + e.what());
   }

@@ -92,20 +92,10 @@ double RefineLine(const std::vector<Cell>& cells, int rows, const VDisparityOpti
 }  // namespace
 
 void VDisparityOptions::Check() const {
-  threshold.Check();
-  if (disparity_bins < 0) throw std::invalid_argument("disparity_bins must be >= 0");
-  if (!(max_disparity_percentile > 0 && max_disparity_percentile <= 1)) {
-    throw std::invalid_argument("max_disparity_percentile must be in (0, 1]");
-  }
-  if (!(max_angle_deg > min_angle_deg) || !(angle_step_deg > 0) || !(rho_step > 0)) {
-    throw std::invalid_argument("VDisparityOptions: need max_angle > min_angle, steps > 0");
-  }
-  if (min_angle_deg <= -90 || max_angle_deg >= 90) {
-    throw std::invalid_argument("VDisparityOptions: Hough angles must lie in (-90, 90)");
-  }
-  if (!(refine_band_bins > 0) || !(reliable_rms_px > 0) || min_line_rows < 2) {
-    throw std::invalid_argument("VDisparityOptions: refine band and RMS bound must be > 0");
-  }
+  CheckGroup("threshold", threshold);
+  CheckFields(*this);
+  if (!(max_angle_deg > min_angle_deg))
+    throw OptionError("max_angle_deg", "must be > min_angle_deg");
 }
 
 VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsics& intrinsics,

@@ -27,6 +27,24 @@ struct VDisparityOptions {
   void Check() const;
 };
 
+template <typename V>
+void Fields(V& v, VDisparityOptions& o) {
+  Nested(v, "threshold", o.threshold);
+  v.Int("disparity_bins", o.disparity_bins, AtLeast(0),
+        "disparity columns of the V-disparity image; 0 = the frame's row count");
+  v.Num("max_disparity_percentile", o.max_disparity_percentile, AboveUpTo(0, 1),
+        "the disparity axis spans [0, this percentile]");
+  v.Num("min_angle_deg", o.min_angle_deg, OpenBetween(-90, 90), "Hough normal angle: lowest");
+  v.Num("max_angle_deg", o.max_angle_deg, OpenBetween(-90, 90), "Hough normal angle: highest");
+  v.Num("angle_step_deg", o.angle_step_deg, Above(0), "Hough angle step");
+  v.Num("rho_step", o.rho_step, Above(0), "Hough distance step, cells");
+  v.Int("min_cell_count", o.min_cell_count, AtLeast(0), "cells with fewer pixels do not vote");
+  v.Bool("refine", o.refine, "weighted least squares on the cells near the Hough line");
+  v.Num("refine_band_bins", o.refine_band_bins, Above(0), "refinement band, disparity columns");
+  v.Num("reliable_rms_px", o.reliable_rms_px, Above(0), "reliable when the line RMS is below");
+  v.Int("min_line_rows", o.min_line_rows, AtLeast(2), "rows near the line, or no ground");
+}
+
 struct VDisparityResult : SegmentationResult {
   // Ground line d(v) = slope_px * v + intercept_px (disparity in pixels, v = row).
   double slope_px = 0, intercept_px = 0;

@@ -9,6 +9,7 @@
 
 #include "core/depth_io.h"
 #include "core/plane_detector.h"
+#include "core/sequence.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_camera.h"
 
@@ -49,6 +50,15 @@ Json MatrixJson(const Eigen::Isometry3d& transform) {
     for (int c = 0; c < 4; ++c) matrix.push_back(transform.matrix()(r, c));
   }
   return matrix;
+}
+
+// Label values and their names, as the label images hold them.
+Json LabelsJson() {
+  Json legend = Json::object();
+  for (const Label label : {Label::kInvalid, Label::kGround, Label::kObstacle, Label::kDropOff}) {
+    legend[std::to_string(ToByte(label))] = std::string(LabelName(label));
+  }
+  return legend;
 }
 
 Json RigJson(const Rig& rig) {
@@ -114,7 +124,7 @@ std::vector<std::vector<FramePose>> PlanShots(const std::vector<Shot>& shots) {
   std::vector<std::vector<FramePose>> planned;
   for (const Shot& s : shots) {
     if (s.scene == nullptr) throw std::invalid_argument("RenderSequence: a shot without a scene");
-    s.rig.Check(s.scene_path.empty() ? "rig" : s.scene_path + ": rig");
+    CheckAt(s.rig, s.scene_path.empty() ? "rig" : s.scene_path + ": rig");
     std::vector<FramePose> poses = PlanFrames(s.rig, s.trajectory, s.frames);
     for (FramePose& f : poses) f.camera.height_m += s.scene->floor_y;
     planned.push_back(std::move(poses));
@@ -126,7 +136,7 @@ std::vector<std::vector<FramePose>> PlanShots(const std::vector<Shot>& shots) {
 
 int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const std::string& folder,
                    const std::function<void(int, int)>& progress) {
-  job.depth_intrinsics.Check("depth intrinsics");
+  CheckAt(job.depth_intrinsics, "depth intrinsics");
   job.sensor.Check();
   if (shots.empty()) throw std::invalid_argument("RenderSequence: no shots");
   ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // OpenCV writes EXR only when asked to
@@ -168,17 +178,16 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
     shot_list.push_back(ShotJson(s, first, i - first, exposure, job.render_rgb));
   }
   // Shot 0's scene, rig and camera at the top level: most datasets have one shot.
-  Json sequence = {
-      {"format", "floorbench-sequence/1"},
-      {"scene", shots[0].scene_path},
-      {"seed", job.seed},
-      {"depth_camera", IntrinsicsJson(job.depth_intrinsics)},
-      {"rig", shot_list[0]["rig"]},
-      {"sensor", SensorJson(job.sensor)},
-      {"floor_y", shots[0].scene->floor_y},
-      {"labels", {{"0", "no surface"}, {"1", "ground"}, {"2", "obstacle"}, {"3", "drop-off"}}},
-      {"shots", shot_list},
-      {"frames", frames}};
+  Json sequence = {{"format", kSequenceFormat},
+                   {"scene", shots[0].scene_path},
+                   {"seed", job.seed},
+                   {"depth_camera", IntrinsicsJson(job.depth_intrinsics)},
+                   {"rig", shot_list[0]["rig"]},
+                   {"sensor", SensorJson(job.sensor)},
+                   {"floor_y", shots[0].scene->floor_y},
+                   {"labels", LabelsJson()},
+                   {"shots", shot_list},
+                   {"frames", frames}};
   if (job.render_rgb) sequence["rgb_camera"] = shot_list[0]["rgb_camera"];
   WriteTextAtomic(sequence.dump(2) + "\n", (fs::path(folder) / "sequence.json").string());
   return total;

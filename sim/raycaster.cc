@@ -141,14 +141,14 @@ struct RayCaster::Impl {
 };
 
 void CastOptions::Check() const {
-  if (!(min_range_m >= 0) || !(max_range_m > min_range_m) || !std::isfinite(projector_offset_m)) {
-    throw std::invalid_argument("CastOptions: need 0 <= min_range < max_range, finite offset");
-  }
+  if (!(min_range_m >= 0)) throw OptionError("min_range_m", "must be >= 0");
+  if (!(max_range_m > min_range_m)) throw OptionError("max_range_m", "must be above min_range_m");
+  if (!std::isfinite(projector_offset_m)) throw OptionError("projector_offset_m", "must be finite");
 }
 
 void ShadeOptions::Check() const {
   if (!(ambient_lux >= 0) || !std::isfinite(ambient_lux)) {
-    throw std::invalid_argument("ShadeOptions: ambient_lux must be finite and >= 0");
+    throw OptionError("ambient_lux", "must be finite and >= 0");
   }
 }
 

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/types.h"
+#include "sim/gltf_loader.h"
 #include "sim/json_fields.h"
-#include "sim/scene.h"
 
 namespace floorbench::sim {
 namespace {
@@ -60,7 +60,8 @@ std::string ScenePath(const std::string& scene, const Recipe& recipe, const std:
   return (fs::path(scenes) / (scene + ".glb")).string();
 }
 
-// An empty floor, 40 m a side, for the A1 reference frame.
+}  // namespace
+
 Scene GroundOnlyScene(double floor_y) {
   Scene scene;
   Mesh floor;
@@ -73,8 +74,6 @@ Scene GroundOnlyScene(double floor_y) {
   scene.floor_y = floor_y;
   return scene;
 }
-
-}  // namespace
 
 int ShotFrames(const RecipeShot& shot, int max_frames) {
   const int own = shot.frames > 0
@@ -135,8 +134,8 @@ std::string RecipePath(const std::string& name_or_path, const std::string& scene
 }
 
 void MakeOptions::Check() const {
-  if (max_frames < 0) throw InputError("--frames must be >= 0");
-  if (!(scale > 0.05 && scale <= 4)) throw InputError("--scale must be in (0.05, 4]");
+  if (max_frames < 0) throw OptionError("max_frames", "must be >= 0");
+  if (!(scale > 0.05 && scale <= 4)) throw OptionError("scale", "must be in (0.05, 4]");
 }
 
 MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const std::string& folder,
@@ -169,7 +168,7 @@ MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const 
     shot.scene_path = r.scene;
     shot.rig = r.rig;
     shot.rig.rgb.intrinsics = ScaledIntrinsics(r.rig.rgb.intrinsics, options.scale);
-    shot.rig.rgb.Check(r.scene + ": rgb_camera at --scale " + std::to_string(options.scale));
+    CheckAt(shot.rig.rgb, r.scene + ": rgb_camera at scale " + std::to_string(options.scale));
     shot.trajectory = r.trajectory;
     shot.frames = options.max_frames > 0 ? ShotFrames(r, options.max_frames) : r.frames;
     shots.push_back(shot);

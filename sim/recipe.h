@@ -53,7 +53,7 @@ struct MakeOptions {
   int max_frames = 0;      // > 0: at most this many frames per shot (quick looks, tests)
   double scale = 1.0;      // image size factor for both cameras (0.25: 160x120)
   bool rgb = true;         // false: skip RGB whatever the recipe says
-  void Check() const;
+  void Check() const;      // throws OptionError naming the field
 };
 
 struct MakeSummary {
@@ -66,5 +66,9 @@ struct MakeSummary {
 // folder/ground_only (one frame of an empty floor at shot 0's rig). `progress` sees every frame.
 MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const std::string& folder,
                         const std::function<void(int done, int total)>& progress = {});
+
+// An empty floor at height floor_y, 40 m a side: what a detector's calibration (A1's reference
+// curve) is made on.
+Scene GroundOnlyScene(double floor_y);
 
 }  // namespace floorbench::sim

@@ -47,31 +47,31 @@ CameraIntrinsics KinectV1RgbIntrinsics() {
   return k;
 }
 
-void RgbCamera::Check(const std::string& source) const {
-  intrinsics.Check(source);
+void RgbCamera::Check() const {
+  intrinsics.Check();
   if (!offset_in_depth_m.allFinite() || offset_in_depth_m.norm() > 1.0) {
-    throw InputError(source + ": offset_m must be finite and within 1 m of the depth camera");
+    throw OptionError("offset_m", "must be finite and within 1 m of the depth camera");
   }
   if (!rotation_deg.allFinite() || rotation_deg.cwiseAbs().maxCoeff() > 45.0) {
-    throw InputError(source + ": rotation_deg must be within 45 degrees");
+    throw OptionError("rotation_deg", "must be within 45 degrees");
   }
   if (!(ambient_lux >= 0) || !std::isfinite(ambient_lux)) {
-    throw InputError(source + ": ambient_lux must be >= 0");
+    throw OptionError("ambient_lux", "must be >= 0");
   }
-  if (supersample < 1 || supersample > 8) throw InputError(source + ": supersample in 1..8");
+  if (supersample < 1 || supersample > 8) throw OptionError("supersample", "must be in 1..8");
   if (static_cast<long long>(intrinsics.width) * supersample > 16384 ||
       static_cast<long long>(intrinsics.height) * supersample > 16384 ||
       static_cast<long long>(intrinsics.width) * intrinsics.height * supersample * supersample >
           (1LL << 26)) {
-    throw InputError(source +
-                     ": supersample x image size too large (at most 16384 a side and "
-                     "64 Mpx rendered)");
+    throw OptionError("supersample",
+                      "supersample x image size too large (at most 16384 a side and 64 Mpx "
+                      "rendered)");
   }
   if (!(exposure >= 0) || !std::isfinite(exposure)) {
-    throw InputError(source + ": exposure must be >= 0 (0 = automatic)");
+    throw OptionError("exposure", "must be >= 0 (0 = automatic)");
   }
   if (!(noise_sigma >= 0) || noise_sigma > 64)
-    throw InputError(source + ": noise_sigma in [0, 64]");
+    throw OptionError("noise_sigma", "must be in [0, 64]");
 }
 
 Eigen::Isometry3d RgbCamera::DepthFromRgb() const {
@@ -122,7 +122,7 @@ RgbCamera ReadRgbCamera(const Json& j, const std::string& source) {
   c.supersample = static_cast<int>(supersample);
   c.exposure = Number(j, "exposure", c.exposure, source);
   c.noise_sigma = Number(j, "noise_sigma", c.noise_sigma, source);
-  c.Check(source);
+  CheckAt(c, source);
   return c;
 }
 

@@ -29,7 +29,7 @@ struct RgbCamera {
   int supersample = 2;        // n x n rays per pixel, box-filtered
   double exposure = 0.0;      // linear radiance to [0, 1]; 0: set from the first frame
   double noise_sigma = 2.0;   // Gaussian sensor noise in 8-bit levels
-  void Check(const std::string& source = "rgb_camera") const;  // throws InputError
+  void Check() const;         // throws OptionError naming the key, as in an "rgb_camera" object
 
   // Rigid transform from RGB camera coordinates to depth camera coordinates.
   Eigen::Isometry3d DepthFromRgb() const;

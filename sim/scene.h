@@ -1,5 +1,6 @@
 // Scenes for the simulator: triangle meshes in the world frame (glTF's: y up, metres) with
 // per-triangle ground-truth labels and the material properties a depth sensor cares about.
+// sim/gltf_loader.h reads them from glTF files.
 #pragma once
 
 #include <Eigen/Core>
@@ -53,23 +54,5 @@ struct Scene {
   std::vector<std::string> warnings;  // e.g. textures that did not decode
   std::size_t TriangleCount() const;
 };
-
-struct SceneLoadOptions {
-  // Bounds on untrusted input.
-  std::size_t max_file_bytes = std::size_t{512} << 20;
-  std::size_t max_triangles = 20'000'000;
-  int max_node_depth = 64;
-  // Geometric labelling where the scene has no extras.label: a triangle whose normal is within
-  // this angle of up and lies within floor_tolerance_m of the floor is ground; one below the floor
-  // by more than that is a drop-off; anything else is an obstacle.
-  double ground_normal_tolerance_deg = 10.0;
-  double floor_tolerance_m = 0.01;
-  void Check() const;
-};
-
-// Loads a glTF 2.0 file (.gltf with its .bin and images, or .glb). External URIs resolve only
-// inside the file's folder; sizes, counts and every index and accessor are validated before use.
-// Throws InputError naming the file and the problem.
-Scene LoadGltfScene(const std::string& path, const SceneLoadOptions& options = {});
 
 }  // namespace floorbench::sim

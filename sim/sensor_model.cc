@@ -33,25 +33,30 @@ DepthSensorModel DepthSensorModel::None() {
 }
 
 void DepthSensorModel::Check() const {
-  auto fail = [&](const std::string& what) {
-    throw InputError("sensor model '" + name + "': " + what);
-  };
-  if (!(baseline_m > 0) || !std::isfinite(baseline_m)) fail("baseline_m must be positive");
-  if (!(min_range_m >= 0) || !(max_range_m > min_range_m)) fail("need 0 <= min_range_m < max");
+  auto fail = [](const char* key, const char* problem) { throw OptionError(key, problem); };
+  if (!(baseline_m > 0) || !std::isfinite(baseline_m)) fail("baseline_m", "must be positive");
+  if (!(min_range_m >= 0)) fail("min_range_m", "must be >= 0");
+  if (!(max_range_m > min_range_m)) fail("max_range_m", "must be above min_range_m");
   if (!(sigma_disparity_px >= 0) || !std::isfinite(sigma_disparity_px)) {
-    fail("sigma_disparity_px must be >= 0");
+    fail("sigma_disparity_px", "must be >= 0");
   }
   if (!(disparity_subpixel >= 0) || !std::isfinite(disparity_subpixel)) {
-    fail("disparity_subpixel must be >= 0");
+    fail("disparity_subpixel", "must be >= 0");
   }
-  if (!(lateral_jitter_px >= 0) || lateral_jitter_px > 10) fail("lateral_jitter_px in [0, 10]");
-  if (!(speckle_dropout >= 0 && speckle_dropout <= 1)) fail("speckle_dropout in [0, 1]");
-  if (!(max_incidence_deg > 0 && max_incidence_deg <= 90)) fail("max_incidence_deg in (0, 90]");
+  if (!(lateral_jitter_px >= 0) || lateral_jitter_px > 10) {
+    fail("lateral_jitter_px", "must be in [0, 10]");
+  }
+  if (!(speckle_dropout >= 0 && speckle_dropout <= 1)) fail("speckle_dropout", "must be in [0, 1]");
+  if (!(max_incidence_deg > 0 && max_incidence_deg <= 90)) {
+    fail("max_incidence_deg", "must be in (0, 90]");
+  }
   if (validity_window_px < 0 || validity_window_px > 31 ||
       (validity_window_px > 0 && validity_window_px % 2 == 0)) {
-    fail("validity_window_px must be 0 or odd, up to 31");
+    fail("validity_window_px", "must be 0 or odd, up to 31");
   }
-  if (!(validity_fraction >= 0 && validity_fraction < 1)) fail("validity_fraction in [0, 1)");
+  if (!(validity_fraction >= 0 && validity_fraction < 1)) {
+    fail("validity_fraction", "must be in [0, 1)");
+  }
 }
 
 CastOptions DepthSensorModel::Cast() const {
@@ -100,7 +105,7 @@ DepthSensorModel ReadSensorModel(const std::string& name_or_path) {
   if (!fs["projector_shadows"].empty()) {
     model.projector_shadows = static_cast<int>(fs["projector_shadows"]) != 0;
   }
-  model.Check();
+  CheckAt(model, path);
   return model;
 }
 

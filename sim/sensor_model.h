@@ -33,7 +33,7 @@ struct DepthSensorModel {
   static DepthSensorModel Kinect();      // default mode: 0.5-4.5 m
   static DepthSensorModel KinectNear();  // near mode: 0.4-3.0 m
   static DepthSensorModel None();        // exact depth, no shadows, no limits
-  void Check() const;                    // throws InputError naming the bad field
+  void Check() const;                    // throws OptionError naming the bad field
 
   CastOptions Cast() const;  // what the ray caster needs of this model
 };

@@ -36,12 +36,16 @@ double Number(const Json& j, const char* key, double fallback, const std::string
 
 }  // namespace
 
-void Rig::Check(const std::string& source) const {
-  if (!(height_m > 0 && height_m < 10)) throw InputError(source + ": height_m must be in (0, 10)");
-  if (!(std::abs(pitch_deg) < 90)) throw InputError(source + ": pitch_deg must be in (-90, 90)");
-  if (!(std::abs(roll_deg) <= 90)) throw InputError(source + ": roll_deg must be in [-90, 90]");
-  if (!std::isfinite(yaw_offset_deg)) throw InputError(source + ": yaw_offset_deg not finite");
-  rgb.Check(source + ": rgb_camera");
+void Rig::Check() const {
+  if (!(height_m > 0 && height_m < 10)) throw OptionError("height_m", "must be in (0, 10)");
+  if (!(std::abs(pitch_deg) < 90)) throw OptionError("pitch_deg", "must be in (-90, 90)");
+  if (!(std::abs(roll_deg) <= 90)) throw OptionError("roll_deg", "must be in [-90, 90]");
+  if (!std::isfinite(yaw_offset_deg)) throw OptionError("yaw_offset_deg", "must be finite");
+  try {
+    rgb.Check();
+  } catch (const OptionError& e) {  // the key as a rig file nests it
+    throw OptionError("rgb_camera." + e.key(), e.problem());
+  }
 }
 
 Rig ReadRig(const std::string& path, bool check) {
@@ -57,7 +61,7 @@ Rig RigFromJson(const Json& j, const std::string& path, bool check) {
   rig.roll_deg = Number(j, "roll_deg", rig.roll_deg, path);
   rig.yaw_offset_deg = Number(j, "yaw_offset_deg", rig.yaw_offset_deg, path);
   if (j.contains("rgb_camera")) rig.rgb = ReadRgbCamera(j["rgb_camera"], path + ": rgb_camera");
-  if (check) rig.Check(path);
+  if (check) CheckAt(rig, path);
   return rig;
 }
 

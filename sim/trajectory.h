@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/analytic_scene.h"
+#include "core/camera.h"
 #include "sim/rgb_camera.h"
 
 namespace floorbench::sim {
@@ -19,8 +19,8 @@ struct Rig {
   double pitch_deg = 20.0;
   double roll_deg = 0.0;
   double yaw_offset_deg = 0.0;
-  RgbCamera rgb;  // the colour camera, relative to the depth camera
-  void Check(const std::string& source = "rig") const;  // throws InputError
+  RgbCamera rgb;       // the colour camera, relative to the depth camera
+  void Check() const;  // throws OptionError naming the key (rgb_camera.fx for the RGB camera's)
 };
 // JSON: height_m, pitch_deg, roll_deg, yaw_offset_deg and an optional "rgb_camera" object.
 // With check = false the values are only read, for callers that override some and Check() after.

@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "core/analytic_scene.h"
+#include "core/camera.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_camera.h"
 #include "sim/shading.h"

@@ -81,7 +81,8 @@ TEST_F(DepthIo, PngWithTumDepthScale) {
       EXPECT_FLOAT_EQ(depth(r, c), counts(r, c) / 5000.0f) << r << "," << c;
     }
   }
-  EXPECT_THROW(ReadDepth(Path("tum.png"), DepthReadOptions{0}), InputError);
+  EXPECT_THROW(DepthReadOptions{0}.Check(), OptionError);
+  ExpectInputError([&] { ReadDepth(Path("tum.png"), DepthReadOptions{0}); }, "depth_scale");
   EXPECT_THROW(ReadDepth(Path("tum.png"), DepthReadOptions{-5}), InputError);
 }
 
@@ -194,6 +195,30 @@ TEST(Intrinsics, ScaledIntrinsicsKeepThePixelGridsEdges) {
           << s << " " << fu;
     }
   }
+}
+
+TEST(Intrinsics, CheckNamesTheKey) {
+  auto key_of_error = [](const CameraIntrinsics& k, bool require_size = true) {
+    try {
+      k.Check(require_size);
+    } catch (const OptionError& e) {
+      return e.key();
+    }
+    return std::string("none");
+  };
+  CameraIntrinsics k;
+  EXPECT_EQ(key_of_error(k), "none");
+  k.fy = 0;
+  EXPECT_EQ(key_of_error(k), "fy");
+  k = {};
+  k.cx = std::nan("");
+  EXPECT_EQ(key_of_error(k), "cx");
+  k = {};
+  k.width = k.height = 0;
+  EXPECT_EQ(key_of_error(k), "width");
+  EXPECT_EQ(key_of_error(k, /*require_size=*/false), "none");
+  k.width = 640;
+  EXPECT_EQ(key_of_error(k, /*require_size=*/false), "height");
 }
 
 TEST_F(DepthIo, BadIntrinsicsThrowNamingTheFile) {

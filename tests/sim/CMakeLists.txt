@@ -1,8 +1,9 @@
-foreach(name raycaster rgb scene sensor_model shading trajectory)
+foreach(name dataset gltf_loader raycaster rgb sensor_model shading trajectory)
   floorbench_add_test(sim ${name} SOURCES ${name}_test.cc DEPS floorbench_sim)
 endforeach()
-# Scene generator tests.
-floorbench_add_test(sim scenegen SOURCES scenegen_test.cc DEPS floorbench_sim)
-floorbench_add_test(sim bundled_scenes SOURCES bundled_scenes_test.cc DEPS floorbench_sim)
+# Scene generator tests; they load what it writes with the simulator's glTF loader.
+floorbench_add_test(sim scenegen SOURCES scenegen_test.cc DEPS floorbench_scenegen floorbench_sim)
+floorbench_add_test(sim bundled_scenes SOURCES bundled_scenes_test.cc
+  DEPS floorbench_scenegen floorbench_sim)
 target_compile_definitions(test_sim_bundled_scenes PRIVATE
   FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <string>
 
-#include "sim/scene.h"
-#include "sim/scenegen.h"
+#include "sim/gltf_loader.h"
+#include "sim/scenegen/scenegen.h"
 #include "tests/testing/cli.h"
 
 namespace floorbench::sim {

@@ -9,6 +9,7 @@
 
 #include "core/analytic_scene.h"
 #include "core/plane_detector.h"
+#include "sim/gltf_loader.h"
 #include "tests/testing/meshes.h"
 #include "tests/testing/temp_dir_test.h"
 

@@ -9,7 +9,7 @@
 #include <numbers>
 #include <optional>
 
-#include "core/analytic_scene.h"
+#include "core/camera.h"
 #include "sim/rgb_camera.h"
 #include "sim/shading.h"
 #include "tests/testing/meshes.h"

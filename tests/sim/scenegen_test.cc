@@ -1,7 +1,7 @@
 // The scene generator against its spec: generated .glb files go through the real loader and the
 // ray caster, and what they hit (height, label, depth, texture colour) is checked against the
 // numbers in the spec and the conventions of docs/scenegen.md.
-#include "sim/scenegen.h"
+#include "sim/scenegen/scenegen.h"
 
 #include <gtest/gtest.h>
 
@@ -14,15 +14,15 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
-#include "core/analytic_scene.h"
 #include "core/camera.h"
 #include "core/types.h"
+#include "sim/gltf_loader.h"
 #include "sim/raycaster.h"
-#include "sim/scene.h"
 #include "tests/testing/temp_dir_test.h"
 
 namespace floorbench::sim {
@@ -129,7 +129,8 @@ TEST_F(ScenegenTest, EveryNodeIsLabelledAndEveryPrimitiveHasNormalsAndUvs) {
       if (!node.contains("mesh")) continue;
       ++meshes;
       const std::string label = node["extras"]["label"];
-      EXPECT_TRUE(label == "ground" || label == "obstacle" || label == "drop") << label;
+      const std::optional<Label> parsed = ParseLabelName(label);
+      EXPECT_TRUE(parsed.has_value() && *parsed != Label::kInvalid) << label;
       for (const json& primitive : gltf["meshes"][node["mesh"].get<int>()]["primitives"]) {
         for (const char* attribute : {"POSITION", "NORMAL", "TEXCOORD_0"}) {
           EXPECT_TRUE(primitive["attributes"].contains(attribute)) << name << " " << attribute;
@@ -437,6 +438,17 @@ TEST_F(ScenegenTest, RampSurfaceRisesAndCarriesTheLabelItsSpecGives) {
   const Scene obstacle = Generate(
       Spec({{"objects", {{{"type", "floor"}}, {{"type", "ramp"}, {"label", "obstacle"}}}}}));
   EXPECT_EQ(Down(RayCaster(obstacle), 0, RampBlock().position.z() + 0.5).label, Label::kObstacle);
+  // drop_off, and "drop" as older specs spell it; written back as drop_off.
+  for (const char* name : {"drop_off", "drop"}) {
+    const SceneSpec drop =
+        Spec({{"objects", {{{"type", "floor"}}, {{"type", "ramp"}, {"label", name}}}}});
+    EXPECT_EQ(FindBlock<RampBlock>(drop).label, Label::kDropOff) << name;
+    EXPECT_EQ(SpecToJson(drop)["objects"][1]["label"], "drop_off") << name;
+    EXPECT_EQ(Down(RayCaster(Generate(drop)), 0, RampBlock().position.z() + 0.5).label,
+              Label::kDropOff)
+        << name;
+  }
+  EXPECT_THROW(Spec({{"objects", {{{"type", "ramp"}, {"label", "invalid"}}}}}), InputError);
 }
 
 TEST_F(ScenegenTest, LightsAreWrittenAsStandardKhrLightsPunctual) {
@@ -619,8 +631,9 @@ TEST_F(ScenegenTest, BadSpecsThrowInputErrorNamingTheKey) {
   try {
     PresetSpec("nope");
     ADD_FAILURE();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("nope"), std::string::npos);
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.key(), "preset");
+    EXPECT_NE(e.problem().find("nope"), std::string::npos);
   }
   EXPECT_THROW(ReadSceneSpec(Path("missing.json")), InputError);
   try {

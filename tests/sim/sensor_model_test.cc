@@ -106,7 +106,7 @@ TEST(SensorModel, ValidityWindowGrowsHolesAndErasesThinStructures) {
     }
   }
   model.validity_window_px = 8;
-  EXPECT_THROW(model.Check(), InputError);
+  EXPECT_THROW(model.Check(), OptionError);
 }
 
 TEST(SensorModel, NoneIsExact) {
@@ -120,7 +120,12 @@ TEST(SensorModel, FilesAndBadValues) {
   EXPECT_THROW(ReadSensorModel("/no/such/model.json"), InputError);
   DepthSensorModel bad;
   bad.speckle_dropout = 2;
-  EXPECT_THROW(bad.Check(), InputError);
+  try {
+    bad.Check();
+    ADD_FAILURE();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.key(), "speckle_dropout");
+  }
 }
 
 }  // namespace

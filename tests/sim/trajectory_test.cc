@@ -77,6 +77,26 @@ TEST_F(TrajectoryTest, RandomWalkIsSeededAndBounded) {
   EXPECT_GT(differ, 400);
 }
 
+TEST_F(TrajectoryTest, RigCheckNamesTheKeyAsARigFileNestsIt) {
+  Rig rig;
+  EXPECT_NO_THROW(rig.Check());
+  rig.pitch_deg = 95;
+  try {
+    rig.Check();
+    ADD_FAILURE();
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.key(), "pitch_deg");
+  }
+  rig = {};
+  rig.rgb.intrinsics.fx = -1;
+  try {
+    CheckAt(rig, "rig.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("rig.json: rgb_camera.fx: ", 0), 0u) << e.what();
+  }
+}
+
 TEST_F(TrajectoryTest, FilesAndTheirErrors) {
   const std::string drive = WriteText("drive.json", R"({"type": "waypoints",
       "waypoints": [[0, 0], [0, 1]], "speed_mps": 1, "fps": 10,

@@ -2,7 +2,7 @@ floorbench_add_test(tools cli SOURCES cli_test.cc DEPS floorbench_core nlohmann_
 target_compile_definitions(test_tools_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
 add_dependencies(test_tools_cli floorbench)
 floorbench_add_test(tools scenegen_cli SOURCES scenegen_cli_test.cc
-  DEPS floorbench_sim nlohmann_json::nlohmann_json)
+  DEPS floorbench_scenegen floorbench_sim nlohmann_json::nlohmann_json)
 target_compile_definitions(test_tools_scenegen_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
 add_dependencies(test_tools_scenegen_cli floorbench)
 floorbench_add_test(tools dataset_cli SOURCES dataset_cli_test.cc DEPS floorbench_sim)
@@ -16,3 +16,8 @@ floorbench_add_test(tools sweep_cli SOURCES sweep_cli_test.cc DEPS floorbench_co
 target_compile_definitions(test_tools_sweep_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
   FLOORBENCH_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 add_dependencies(test_tools_sweep_cli floorbench)
+# The same commands called in process through the floorbench_cli library.
+floorbench_add_test(tools cli_inprocess SOURCES cli_inprocess_test.cc
+  DEPS floorbench_cli floorbench_core nlohmann_json::nlohmann_json)
+# The detector registry and the options schema.
+floorbench_add_test(tools detectors SOURCES detectors_test.cc DEPS floorbench_detectors)

@@ -69,7 +69,7 @@ TEST_F(CliTest, SegmentWritesLabelsOverlayAndJson) {
   EXPECT_EQ(report["status"], "ok");
   EXPECT_NEAR(report["model"]["height_m"].get<double>(), 0.6, 0.02);
   EXPECT_NEAR(report["model"]["roll_deg"].get<double>(), 10, 1.0);
-  EXPECT_EQ(report["parameters"]["threshold"]["mode"], "sensor");
+  EXPECT_EQ(report["options"]["threshold"]["mode"], "sensor");
   const cv::Mat labels = cv::imread(P("labels.png"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(labels.type(), CV_8UC1);
   EXPECT_EQ(labels.cols, 640);

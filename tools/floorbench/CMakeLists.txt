@@ -1,9 +1,16 @@
-add_executable(floorbench main.cc
+add_subdirectory(detectors)
+# The subcommands as a library (floorbench::cli::Main in cli.h), so tests can run them in process.
+add_library(floorbench_cli STATIC cli.cc cli_options.cc
   cmd_dataset.cc cmd_demo.cc cmd_eval.cc cmd_experiment.cc cmd_noise.cc cmd_preview.cc
-  cmd_render.cc cmd_scenegen.cc cmd_segment.cc cmd_sweep.cc frames.cc methods.cc sweep_db.cc)
-target_include_directories(floorbench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(floorbench PRIVATE floorbench_core floorbench_sim CLI11::CLI11
+  cmd_methods.cc cmd_render.cc cmd_scenegen.cc cmd_segment.cc cmd_sweep.cc detector_flags.cc
+  evaluate_dataset.cc evaluation_files.cc frames.cc sweep_db.cc sweep_spec.cc)
+target_include_directories(floorbench_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(floorbench_cli PUBLIC floorbench_core floorbench_detectors floorbench_sim floorbench_scenegen CLI11::CLI11
   nlohmann_json::nlohmann_json SQLite::SQLite3)
 # Where bundled scene names and recipes resolve unless --scenes or $FLOORBENCH_SCENES says.
-target_compile_definitions(floorbench PRIVATE FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+target_compile_definitions(floorbench_cli PRIVATE
+  FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   FLOORBENCH_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+
+add_executable(floorbench main.cc)
+target_link_libraries(floorbench PRIVATE floorbench_cli)

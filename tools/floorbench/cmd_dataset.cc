@@ -1,4 +1,5 @@
 // floorbench dataset list | make: the bundled recipes rendered into dataset folders.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -7,6 +8,7 @@
 
 #include "core/types.h"
 #include "sim/recipe.h"
+#include "tools/floorbench/cli_options.h"
 #include "tools/floorbench/commands.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/staged_folder.h"
@@ -56,7 +58,11 @@ int RunDatasetMake(const DatasetArgs& args) {
   options.max_frames = args.frames;
   options.scale = args.scale;
   options.rgb = !args.no_rgb;
-  options.Check();
+  try {
+    options.Check();
+  } catch (const OptionError& e) {  // name the flag that set the field
+    throw InputError((e.key() == "scale" ? "--scale " : "--frames ") + e.problem());
+  }
   StagedFolder staged(out);
   std::optional<ProgressBar> bar;
   const auto start = std::chrono::steady_clock::now();
@@ -78,6 +84,22 @@ int RunDatasetMake(const DatasetArgs& args) {
                 (fs::path(out) / "reference.json").string().c_str());
   }
   return 0;
+}
+
+void AddDatasetCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd =
+      app->add_subcommand("dataset", "Render the bundled dataset recipes (scenes/recipes)");
+  cmd->require_subcommand(1);
+  CLI::App* list_cmd = cmd->add_subcommand("list", "List the recipes");
+  CLI::App* make_cmd = cmd->add_subcommand("make", "Render a recipe into a folder");
+  DatasetArgs& list = runner->Add(list_cmd, RunDatasetList);
+  list_cmd->add_option("--scenes", list.scenes,
+                       "Scenes folder (default: $FLOORBENCH_SCENES, else scenes/)");
+  DatasetArgs& make = runner->Add(make_cmd, RunDatasetMake);
+  make_cmd->add_option("name", make.name, "Recipe name (dataset list) or recipe .json")->required();
+  make_cmd->add_option("--out", make.out, "New dataset folder (default: the recipe's name)");
+  AddRecipeOptions(make_cmd, &make.frames, &make.scale, &make.scenes);
+  make_cmd->add_flag("--no-rgb", make.no_rgb, "Skip the RGB camera");
 }
 
 }  // namespace floorbench::cli

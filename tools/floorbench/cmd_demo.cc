@@ -1,22 +1,30 @@
 // floorbench demo: every method on analytic Kinect-like frames with exact labels.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "core/analytic_scene.h"
-#include "core/curve_detectors.h"
 #include "core/depth_io.h"
 #include "core/metrics.h"
 #include "core/overlay.h"
 #include "tools/floorbench/commands.h"
-#include "tools/floorbench/methods.h"
+#include "tools/floorbench/detector_flags.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/staged_folder.h"
 
 namespace floorbench::cli {
 namespace {
+
+struct DemoArgs {
+  std::vector<std::string> set;  // METHOD.KEY=VALUE
+  std::string out = "demo_out";
+  int repeats = 20;
+  unsigned seed = 7;
+};
 
 struct DemoFrame {
   std::string name, description;
@@ -68,47 +76,67 @@ std::vector<DemoFrame> MakeFrames(unsigned seed, const CameraIntrinsics& k) {
   return frames;
 }
 
-// A1's reference: a ground-only frame at the level pose, with its own noise.
-ReferenceCurve DemoReference(const CameraPose& pose, unsigned seed, const CameraIntrinsics& k) {
+// The frame a detector's calibration (A1's reference curve) is made on: floor only, at the level
+// pose, with noise of its own.
+DepthImage GroundOnlyFrame(const CameraPose& pose, unsigned seed, const CameraIntrinsics& k) {
   AnalyticScene floor_only;
   floor_only.max_range_m = DemoScene().max_range_m;
   AnalyticFrame ground = RenderAnalytic(floor_only, pose, k);
   KinectNoiseOptions noise;
   noise.seed = seed;
   AddKinectNoise(noise, k, &ground.depth);
-  const CurveFitSummary fit = CalibrateReferenceCurve(ground.depth);
-  if (!fit.ok()) throw std::runtime_error("demo calibration failed: " + fit.message);
-  return ReferenceCurve{fit.curve, fit.rms_m, k.width, k.height, "demo ground-only"};
+  return ground.depth;
 }
 
-// Runs a method `repeats` times; returns the last run and the median time.
-MethodRun MedianRun(Method method, const DemoFrame& f, const CameraIntrinsics& k,
-                    const MethodParameters& parameters, int repeats, double* median_ms) {
+// A detector of the registry, built once for the demo.
+struct DemoDetector {
+  const detectors::DetectorInfo* info;
+  std::unique_ptr<detectors::Options> options;
+  std::unique_ptr<detectors::Detector> detector;
+};
+
+// A1's reference curve is fitted robustly here, as floorbench calibrate fits it by default.
+const std::vector<std::string> kDemoSettings = {"a1.calibration.loss_scale_m=0.05"};
+
+std::vector<DemoDetector> BuildDetectors(const DepthImage& ground, const CameraIntrinsics& k,
+                                         const std::vector<std::string>& user_set) {
+  std::vector<std::string> set = kDemoSettings;
+  set.insert(set.end(), user_set.begin(), user_set.end());
+  std::vector<DemoDetector> built;
+  for (const detectors::DetectorInfo& info : detectors::Detectors()) {
+    if (info.input != detectors::InputKind::kDepthFrame) continue;
+    DemoDetector d{&info, detectors::ConfiguredOptions(info, MethodOverrides(set, info.name)),
+                   nullptr};
+    std::optional<detectors::Calibration> calibration;
+    if (info.calibration)
+      calibration = info.calibration->make(ground, k, *d.options, "demo ground-only");
+    d.detector = info.build(*d.options, calibration ? &*calibration : nullptr);
+    built.push_back(std::move(d));
+  }
+  return built;
+}
+
+// Runs a detector `repeats` times; returns the last run and the median time.
+detectors::Detection MedianRun(const detectors::Detector& detector, const DemoFrame& f,
+                               const CameraIntrinsics& k, int repeats, double* median_ms) {
   std::vector<double> times;
-  MethodRun run;
+  detectors::Detection run;
   for (int i = 0; i < repeats; ++i) {
-    run = RunMethod(method, f.frame.depth, k, parameters);
-    times.push_back(run.milliseconds);
+    run = detector.Run(f.frame.depth, k);
+    times.push_back(run.milliseconds());
   }
   std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
   *median_ms = times[times.size() / 2];
   return run;
 }
 
-// The table's last column: the roll A3 found, the pose the plane found, or a failure's status.
-std::string Notes(Method method, const MethodRun& run) {
-  char buf[96] = "";
-  if (!run.result.ok()) {
-    std::snprintf(buf, sizeof buf, "status %s", run.report["status"].get<std::string>().c_str());
-  } else if (method == Method::kA3) {
-    std::snprintf(buf, sizeof buf, "roll found %.1f deg", run.report["roll_deg"].get<double>());
-  } else if (method == Method::kPlane) {
-    std::snprintf(buf, sizeof buf, "h %.3f m, pitch %.2f, roll %.2f",
-                  run.report["model"]["height_m"].get<double>(),
-                  run.report["model"]["pitch_deg"].get<double>(),
-                  run.report["model"]["roll_deg"].get<double>());
-  }
-  return std::string(buf) + (run.result.reliable ? "" : " (unreliable)");
+// The table's last column: what the detector adds (the roll A3 found, the plane's pose), or a
+// failure's status.
+std::string Notes(const DemoDetector& d, const detectors::Detection& run) {
+  const SegmentationResult& r = run.result();
+  const std::string notes =
+      r.ok() ? d.detector->Summary(run) : "status " + std::string(StatusName(r.status));
+  return notes + (r.reliable ? "" : " (unreliable)");
 }
 
 // One row per frame (exact labels, then each method) at half size, and a legend.
@@ -131,13 +159,11 @@ cv::Mat Montage(const std::vector<cv::Mat3b>& tiles, int columns) {
   return montage;
 }
 
-}  // namespace
-
 int RunDemo(const DemoArgs& args) {
   const CameraIntrinsics k = KinectV1DepthIntrinsics();
   const std::vector<DemoFrame> frames = MakeFrames(args.seed, k);
-  MethodParameters parameters;
-  parameters.reference = DemoReference(frames[0].pose, args.seed + 100, k);
+  const std::vector<DemoDetector> methods =
+      BuildDetectors(GroundOnlyFrame(frames[0].pose, args.seed + 100, k), k, args.set);
 
   StagedFolder out(args.out);
   nlohmann::json summary = {{"frames", nlohmann::json::array()},
@@ -149,7 +175,7 @@ int RunDemo(const DemoArgs& args) {
       k.width, k.height, args.repeats);
   std::printf("%-7s %-8s %9s %10s %9s %9s  %s\n", "method", "frame", "accuracy", "labels ok",
               "ms/frame", "fit rms", "notes");
-  ProgressBar progress("demo", static_cast<int>(frames.size() * MethodNames().size()));
+  ProgressBar progress("demo", static_cast<int>(frames.size() * methods.size()));
   int done = 0;
   for (const DemoFrame& f : frames) {
     summary["frames"].push_back({{"name", f.name},
@@ -161,23 +187,23 @@ int RunDemo(const DemoArgs& args) {
     const cv::Mat3b truth = RenderOverlay(f.frame.depth, f.frame.labels);
     WriteImageAtomic(truth, out.Path(f.name + "_truth.png"));
     tiles.push_back(Captioned(truth, f.name + ": exact labels"));
-    for (const std::string& name : MethodNames()) {
-      const Method method = ParseMethod(name);
+    for (const DemoDetector& d : methods) {
+      const std::string& name = d.info->name;
       double ms = 0;
-      const MethodRun run = MedianRun(method, f, k, parameters, args.repeats, &ms);
-      const LabelScore score = ScoreLabels(run.result.labels, f.frame.labels);
-      const char* unit = (method == Method::kVDisparity || method == Method::kPlane) ? "px" : "m";
+      const detectors::Detection run = MedianRun(*d.detector, f, k, args.repeats, &ms);
+      const SegmentationResult& result = run.result();
+      const LabelScore score = ScoreLabels(result.labels, f.frame.labels);
       std::printf("\r%-7s %-8s %8.2f%% %9.2f%% %9.3f %7.3f%-2s  %s\n", name.c_str(), f.name.c_str(),
-                  100 * score.Accuracy(), 100 * score.LabelAccuracy(), ms, run.result.fit_rms, unit,
-                  Notes(method, run).c_str());
+                  100 * score.Accuracy(), 100 * score.LabelAccuracy(), ms, result.fit_rms,
+                  d.info->fit_rms_unit.c_str(), Notes(d, run).c_str());
       std::fflush(stdout);
-      const cv::Mat3b overlay = RenderOverlay(f.frame.depth, run.result.labels);
+      const cv::Mat3b overlay = RenderOverlay(f.frame.depth, result.labels);
       WriteImageAtomic(overlay, out.Path(f.name + "_" + name + ".png"));
       char caption[96];
       std::snprintf(caption, sizeof caption, "%s %s: %.2f%%", f.name.c_str(), name.c_str(),
                     100 * score.Accuracy());
       tiles.push_back(Captioned(overlay, caption));
-      nlohmann::json entry = run.report;
+      nlohmann::json entry = detectors::Report(*d.info, *d.options, *d.detector, run);
       entry["frame"] = f.name;
       entry["accuracy"] = score.Accuracy();
       entry["label_accuracy"] = score.LabelAccuracy();
@@ -187,8 +213,7 @@ int RunDemo(const DemoArgs& args) {
     }
   }
   progress.Finish();
-  WriteImageAtomic(Montage(tiles, static_cast<int>(MethodNames().size()) + 1),
-                   out.Path("montage.png"));
+  WriteImageAtomic(Montage(tiles, static_cast<int>(methods.size()) + 1), out.Path("montage.png"));
   WriteTextAtomic(summary.dump(2) + "\n", out.Path("summary.json"));
   out.Commit();
   std::printf(
@@ -196,6 +221,21 @@ int RunDemo(const DemoArgs& args) {
       "and drop-off all right. Overlays, montage.png and summary.json are in %s\n",
       std::filesystem::absolute(args.out).string().c_str());
   return 0;
+}
+
+}  // namespace
+
+void AddDemoCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "demo", "Synthesise analytic depth frames, run every method, print accuracy and speed");
+  DemoArgs& args = runner->Add(cmd, RunDemo);
+  cmd->add_option("--out", args.out, "Folder for overlays and summary.json")->capture_default_str();
+  cmd->add_option("--repeats", args.repeats, "Timed runs per method")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--seed", args.seed, "Noise seed")->capture_default_str();
+  AddSetOption(cmd, &args.set,
+               "Option METHOD.KEY=VALUE of one method, repeatable (e.g. a2.refit_on_ground=false)");
 }
 
 }  // namespace floorbench::cli

@@ -1,5 +1,6 @@
 // floorbench experiment paper: the depth paper's experiments on our datasets. Renders (or
 // reuses) the recipe datasets, evaluates every method on each, and draws the report.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -8,22 +9,35 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/depth_io.h"
 #include "core/overlay.h"
+#include "core/sequence.h"
 #include "core/types.h"
 #include "sim/recipe.h"
+#include "tools/floorbench/cli_options.h"
 #include "tools/floorbench/commands.h"
+#include "tools/floorbench/detector_flags.h"
+#include "tools/floorbench/evaluate_dataset.h"
 #include "tools/floorbench/frames.h"
-#include "tools/floorbench/methods.h"
+#include "tools/floorbench/progress.h"
+#include "tools/floorbench/staged_folder.h"
 
 namespace floorbench::cli {
 namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
+
+struct ExperimentArgs {
+  std::string name, out = "paper_report", data, scenes;
+  std::vector<std::string> set;  // METHOD.KEY=VALUE
+  int frames = 0;                // > 0: at most this many frames per shot
+  double scale = 1.0;            // image size factor
+};
 
 const std::vector<std::string> kDatasets = {"dataset1", "dataset2", "dataset3", "dataset4"};
 
@@ -37,21 +51,18 @@ Found Inspect(const std::string& name, const fs::path& folder, const ExperimentA
   }
   const fs::path file = folder / "sequence.json";
   if (!fs::is_regular_file(file)) return Found::kForeign;
-  Json sequence;
+  Sequence sequence;
   try {
-    std::ifstream in(file);
-    sequence = Json::parse(in);
-    if (sequence.value("format", "") != "floorbench-sequence/1") return Found::kForeign;
-    // The frame count and image width the recipe gives under these --frames and --scale.
-    const sim::Recipe recipe = sim::ReadRecipe(sim::RecipePath(name, ScenesDir(args.scenes)));
-    const auto frames = static_cast<std::size_t>(sim::RecipeFrames(recipe, args.frames));
-    const int width = ScaledIntrinsics(KinectV1DepthIntrinsics(), args.scale).width;
-    const bool same = sequence.at("frames").size() == frames &&
-                      sequence.at("depth_camera").at("width").get<int>() == width;
-    return same ? Found::kMatching : Found::kStale;
-  } catch (const Json::exception&) {
+    sequence = ReadSequence(file.string());
+  } catch (const InputError&) {  // not a sequence.json of this format
     return Found::kForeign;
   }
+  // The frame count and image width the recipe gives under these --frames and --scale.
+  const sim::Recipe recipe = sim::ReadRecipe(sim::RecipePath(name, ScenesDir(args.scenes)));
+  const auto frames = static_cast<std::size_t>(sim::RecipeFrames(recipe, args.frames));
+  const int width = ScaledIntrinsics(KinectV1DepthIntrinsics(), args.scale).width;
+  const bool same = sequence.frames.size() == frames && sequence.depth_camera.width == width;
+  return same ? Found::kMatching : Found::kStale;
 }
 
 void MakeIfMissing(const std::string& name, const fs::path& folder, const ExperimentArgs& args) {
@@ -89,35 +100,37 @@ std::string Quoted(const std::string& text) {
 }
 
 // The colour camera of frame i's shot, and where it sits relative to the depth camera.
-CameraIntrinsics RgbCamera(const Json& sequence, std::size_t i, const std::string& where,
+CameraIntrinsics RgbCamera(const Sequence& sequence, std::size_t i, const std::string& where,
                            Eigen::Isometry3d* rgb_from_depth) {
-  const std::size_t shot = sequence.at("frames").at(i).value("shot", std::size_t{0});
-  const Json& c = sequence.contains("shots") ? sequence.at("shots").at(shot).at("rgb_camera")
-                                             : sequence.at("rgb_camera");
-  Eigen::Matrix4d m;
-  for (int e = 0; e < 16; ++e) m(e / 4, e % 4) = c.at("depth_from_rgb").at(e).get<double>();
-  *rgb_from_depth = Eigen::Isometry3d(m).inverse();
-  const CameraIntrinsics k{c.at("fx"), c.at("fy"),    c.at("cx"),
-                           c.at("cy"), c.at("width"), c.at("height")};
-  k.Check(where + ": rgb_camera");
-  return k;
+  if (i >= sequence.frames.size()) {
+    throw InputError(where + ": lists no frame " + std::to_string(i) + ", the depth folder does");
+  }
+  const int shot = sequence.frames[i].shot;
+  const std::optional<SequenceRgbCamera>& camera =
+      sequence.shots[static_cast<std::size_t>(shot)].rgb_camera;
+  if (!camera) throw InputError(where + ": shot " + std::to_string(shot) + " has no rgb_camera");
+  *rgb_from_depth = camera->depth_from_rgb.inverse();
+  return camera->intrinsics;
 }
 
-// Fig. 3 of the paper: each dataset 4 frame's RGB with the truth and three methods painted on.
-void DrawOverlays(const fs::path& folder, const fs::path& eval, const fs::path& out) {
+// Fig. 3 of the paper: each dataset 4 frame's RGB with the truth and three methods painted on,
+// each with every option it was evaluated with at its best threshold.
+void DrawOverlays(const fs::path& folder, const std::vector<EvaluationSummary>& evaluations,
+                  const fs::path& out) {
   const std::string where = (folder / "sequence.json").string();
-  std::ifstream in(where);
-  const Json sequence = Json::parse(in);
-  const Json& d = sequence.at("depth_camera");
-  const CameraIntrinsics depth_k{d.at("fx"), d.at("fy"),    d.at("cx"),
-                                 d.at("cy"), d.at("width"), d.at("height")};
-  depth_k.Check(where + ": depth_camera");
-  const std::vector<std::string> methods = {"a2", "vdisp", "plane"};
-  std::vector<double> best;
-  for (const std::string& method : methods) {
-    std::ifstream metrics(eval / ("dataset4_" + method) / "metrics.json");
-    best.push_back(Json::parse(metrics).at("best_threshold"));
+  const Sequence sequence = ReadSequence(where);
+  const CameraIntrinsics& depth_k = sequence.depth_camera;
+  std::vector<std::unique_ptr<detectors::Detector>> methods;
+  for (const char* name : {"a2", "vdisp", "plane"}) {
+    const detectors::DetectorInfo& info = detectors::FindDetector(name);
+    for (const EvaluationSummary& e : evaluations) {
+      if (e.method != name) continue;
+      const auto options = detectors::ConfiguredOptions(
+          info, detectors::OverridesFromJson(e.options, "dataset4 evaluation of " + e.method));
+      methods.push_back(info.build(*options, nullptr));
+    }
   }
+  if (methods.size() != 3) throw std::logic_error("dataset4 overlays: an evaluation is missing");
   std::vector<cv::Mat> rows;
   cv::Size tile;
   const std::vector<std::string> frames = ListDepthFrames((folder / "depth").string());
@@ -144,12 +157,7 @@ void DrawOverlays(const fs::path& folder, const fs::path& eval, const fs::path& 
       row.push_back(small);
     };
     add(truth);
-    for (std::size_t i = 0; i < methods.size(); ++i) {
-      MethodParameters p;
-      p.threshold = best[i];
-      p.threshold_mode = "constant";
-      add(RunMethod(ParseMethod(methods[i]), depth, k, p).result.labels);
-    }
+    for (const auto& method : methods) add(method->Run(depth, k).result().labels);
     cv::Mat joined;
     cv::hconcat(row, joined);
     if (!rows.empty() && joined.cols != rows.back().cols) {
@@ -170,18 +178,37 @@ void DrawOverlays(const fs::path& folder, const fs::path& eval, const fs::path& 
   WriteImageAtomic(montage, (out / "fig3_dataset4_overlays.jpg").string());
 }
 
-void DrawDataset4Overlays(const fs::path& folder, const fs::path& eval, const fs::path& out) {
+void DrawDataset4Overlays(const fs::path& folder, const std::vector<EvaluationSummary>& evaluations,
+                          const fs::path& out) {
   try {
-    DrawOverlays(folder, eval, out);
+    DrawOverlays(folder, evaluations, out);
   } catch (const Json::exception& e) {
     throw InputError((folder / "sequence.json").string() + ": cannot draw the overlays (" +
                      e.what() + ")");
   }
 }
 
-std::string Python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
+// One method on one dataset: the typed summary and its files in OUT/eval/DATASET_METHOD.
+EvaluationSummary Evaluate(const std::string& name, const fs::path& folder,
+                           const detectors::DetectorInfo& info, const fs::path& report,
+                           const ExperimentArgs& args) {
+  if (fs::exists(report)) fs::remove_all(report);
+  EvaluationOptions o;
+  o.dataset = folder.string();
+  o.method = info.name;
+  o.overrides = MethodOverrides(args.set, info.name);
+  ProgressBar bar("eval " + name + " " + info.name, 0);
+  o.progress = [&bar](int done, int total) { bar.Update(done, total); };
+  const EvaluationSummary e = EvaluateDataset(o);
+  bar.Finish();
+  StagedFolder staged(report.string());
+  WriteEvaluation(e, staged.Dir());
+  staged.Commit();
+  PrintEvaluation(e, folder.string(), report.string());
+  return e;
+}
 
-}  // namespace
+std::string Python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
 
 int RunExperiment(const ExperimentArgs& args) {
   if (args.name != "paper") throw InputError("experiment: only 'paper' is defined");
@@ -198,26 +225,26 @@ int RunExperiment(const ExperimentArgs& args) {
                   (out / "experiment.json").string());
   const auto start = std::chrono::steady_clock::now();
   Json runs = Json::array();
+  std::vector<EvaluationSummary> dataset4;
   for (const std::string& name : kDatasets) {
     const fs::path folder = data / name;
     MakeIfMissing(name, folder, args);
-    for (const std::string& method : MethodNames()) {
-      // dataset4 mixes rigs: one A1 reference cannot serve it, as in the paper.
-      if (method == "a1" && name == "dataset4") continue;
-      const fs::path report = out / "eval" / (name + "_" + method);
-      if (fs::exists(report)) fs::remove_all(report);
-      EvalArgs eval;
-      eval.dataset = folder.string();
-      eval.method = method;
-      eval.out = report.string();
-      RunEval(eval);
+    for (const detectors::DetectorInfo& info : detectors::Detectors()) {
+      if (info.input != detectors::InputKind::kDepthFrame) continue;
+      // dataset4 mixes rigs: one calibration (A1's reference) cannot serve it, as in the paper.
+      if (info.calibration && name == "dataset4") continue;
+      const std::string run = name + "_" + info.name;
+      EvaluationSummary e = Evaluate(name, folder, info, out / "eval" / run, args);
       // Relative to the report folder, so the report can be redrawn from anywhere.
       runs.push_back({{"dataset", name},
-                      {"method", method},
-                      {"report", (fs::path("eval") / (name + "_" + method)).string()}});
+                      {"method", info.name},
+                      {"title", info.title},
+                      {"options", e.options},
+                      {"report", (fs::path("eval") / run).string()}});
+      if (name == "dataset4") dataset4.push_back(std::move(e));
     }
   }
-  DrawDataset4Overlays(data / "dataset4", out / "eval", out);
+  DrawDataset4Overlays(data / "dataset4", dataset4, out);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Json experiment = {{"experiment", "paper"},
@@ -237,6 +264,24 @@ int RunExperiment(const ExperimentArgs& args) {
   std::printf("experiment paper: %.0f s; report in %s\n", seconds,
               fs::absolute(out / "report.md").string().c_str());
   return 0;
+}
+
+}  // namespace
+
+void AddExperimentCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "experiment", "Reproduce a paper's experiments on the recipe datasets, with a report");
+  ExperimentArgs& args = runner->Add(cmd, RunExperiment);
+  cmd->add_option("name", args.name, "paper (the depth paper's section 3)")
+      ->required()
+      ->check(CLI::IsMember({"paper"}));
+  cmd->add_option("--out", args.out, "Report folder")->capture_default_str();
+  cmd->add_option("--data", args.data,
+                  "Where the datasets are rendered or reused (default OUT/data)");
+  AddRecipeOptions(cmd, &args.frames, &args.scale, &args.scenes);
+  AddSetOption(cmd, &args.set,
+               "Option METHOD.KEY=VALUE of one method, repeatable (e.g. a2.refit_on_ground=false; "
+               "floorbench methods NAME lists the keys)");
 }
 
 }  // namespace floorbench::cli

@@ -1,13 +1,22 @@
 // floorbench noise-profile: a sensor model's depth noise against Nguyen et al.'s axial model.
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string>
 
 #include "core/depth_io.h"
 #include "sim/sensor_model.h"
+#include "tools/floorbench/cli_options.h"
 #include "tools/floorbench/commands.h"
 
 namespace floorbench::cli {
+namespace {
+
+struct NoiseArgs {
+  std::string sensor = "kinect", out;
+  unsigned seed = 1;
+};
 
 int RunNoiseProfile(const NoiseArgs& args) {
   const sim::DepthSensorModel model = sim::ReadSensorModel(args.sensor);
@@ -36,6 +45,17 @@ int RunNoiseProfile(const NoiseArgs& args) {
     std::printf("wrote %s\n", args.out.c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+void AddNoiseProfileCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "noise-profile", "Simulated depth noise of a sensor model against Nguyen et al.'s model");
+  NoiseArgs& args = runner->Add(cmd, RunNoiseProfile);
+  AddSensorOption(cmd, &args.sensor);
+  cmd->add_option("--out", args.out, "CSV to write (z, simulated and Nguyen sigma)");
+  cmd->add_option("--seed", args.seed, "Noise seed")->capture_default_str();
 }
 
 }  // namespace floorbench::cli

@@ -1,20 +1,30 @@
 // floorbench preview: one frame of a scene as a picture (RGB, sensor depth, exact labels).
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <string>
 
 #include "core/depth_io.h"
 #include "core/overlay.h"
 #include "core/types.h"
+#include "sim/gltf_loader.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_camera.h"
-#include "sim/scene.h"
 #include "sim/sensor_model.h"
 #include "sim/trajectory.h"
+#include "tools/floorbench/cli_options.h"
 #include "tools/floorbench/commands.h"
 
 namespace floorbench::cli {
 namespace {
+
+struct PreviewArgs {
+  std::string scene, rig, sensor = "kinect", out;
+  std::optional<double> height, pitch, roll;
+  double x = 0, z = 0, yaw = 0;
+};
 
 // A caption strip above a panel.
 cv::Mat3b Captioned(const cv::Mat3b& panel, const std::string& text) {
@@ -32,8 +42,6 @@ std::string Format(const char* pattern, double a, double b) {
   return text;
 }
 
-}  // namespace
-
 int RunPreview(const PreviewArgs& args) {
   if (!cv::haveImageWriter(args.out)) throw InputError(args.out + ": not an image file name");
   sim::Rig rig;
@@ -42,7 +50,7 @@ int RunPreview(const PreviewArgs& args) {
   if (args.height) rig.height_m = *args.height;
   if (args.pitch) rig.pitch_deg = *args.pitch;
   if (args.roll) rig.roll_deg = *args.roll;
-  rig.Check(args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
+  CheckAt(rig, args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
   const sim::DepthSensorModel sensor = sim::ReadSensorModel(args.sensor);
   const sim::Scene scene = sim::LoadGltfScene(args.scene);
   sim::Trajectory one;
@@ -76,6 +84,21 @@ int RunPreview(const PreviewArgs& args) {
       args.out.c_str(), args.scene.c_str(), args.x, args.z, args.yaw, rig.height_m, rig.pitch_deg,
       rig.roll_deg);
   return 0;
+}
+
+}  // namespace
+
+void AddPreviewCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "preview", "Render one frame of a scene as a picture: RGB, sensor depth, exact labels");
+  PreviewArgs& args = runner->Add(cmd, RunPreview);
+  cmd->add_option("--scene", args.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
+  AddRigOptions(cmd, &args.rig, &args.height, &args.pitch, &args.roll);
+  cmd->add_option("--x", args.x, "Robot x on the floor (m)")->capture_default_str();
+  cmd->add_option("--z", args.z, "Robot z on the floor (m)")->capture_default_str();
+  cmd->add_option("--yaw", args.yaw, "Robot heading (deg; 0 faces +z)")->capture_default_str();
+  AddSensorOption(cmd, &args.sensor);
+  cmd->add_option("--out", args.out, "Picture to write (.png)")->required();
 }
 
 }  // namespace floorbench::cli

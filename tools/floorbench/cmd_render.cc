@@ -1,16 +1,29 @@
 // floorbench render: a glTF scene, a rig and a trajectory into a dataset folder.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <string>
 
 #include "core/types.h"
 #include "sim/dataset.h"
+#include "sim/gltf_loader.h"
+#include "tools/floorbench/cli_options.h"
 #include "tools/floorbench/commands.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/staged_folder.h"
 
 namespace floorbench::cli {
+namespace {
+
+struct RenderArgs {
+  std::string scene, rig, trajectory, sensor = "kinect", out, intrinsics;
+  std::optional<double> height, pitch, roll;
+  int frames = 0;
+  unsigned seed = 1;
+  bool no_rgb = false;
+};
 
 int RunRender(const RenderArgs& args) {
   namespace fs = std::filesystem;
@@ -30,7 +43,7 @@ int RunRender(const RenderArgs& args) {
   if (args.height) shot.rig.height_m = *args.height;
   if (args.pitch) shot.rig.pitch_deg = *args.pitch;
   if (args.roll) shot.rig.roll_deg = *args.roll;
-  shot.rig.Check(args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
+  CheckAt(shot.rig, args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
   if (!args.trajectory.empty()) shot.trajectory = sim::ReadTrajectory(args.trajectory);
   if (args.frames < 0) throw InputError("--frames must be >= 0");
   shot.frames = args.frames;
@@ -53,6 +66,24 @@ int RunRender(const RenderArgs& args) {
   std::printf("rendered %d frames of %s (%zu triangles) into %s\n", frames, args.scene.c_str(),
               scene.TriangleCount(), fs::absolute(args.out).string().c_str());
   return 0;
+}
+
+}  // namespace
+
+void AddRenderCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "render", "Render Kinect-like depth and exact ground truth from a glTF scene");
+  RenderArgs& args = runner->Add(cmd, RunRender);
+  cmd->add_option("--scene", args.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
+  AddRigOptions(cmd, &args.rig, &args.height, &args.pitch, &args.roll);
+  cmd->add_option("--trajectory", args.trajectory, "Trajectory JSON (docs/formats.md)");
+  cmd->add_option("--frames", args.frames, "Frames to render (0 = the trajectory's)")
+      ->capture_default_str();
+  AddSensorOption(cmd, &args.sensor);
+  cmd->add_option("--intrinsics", args.intrinsics, "Depth camera intrinsics file");
+  cmd->add_option("--seed", args.seed, "Noise seed")->capture_default_str();
+  cmd->add_flag("--no-rgb", args.no_rgb, "Skip the RGB camera (depth and labels only)");
+  cmd->add_option("--out", args.out, "New dataset folder")->required();
 }
 
 }  // namespace floorbench::cli

@@ -1,4 +1,5 @@
 // floorbench scenegen: a preset or a JSON spec and a seed into a labelled .glb scene.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -8,10 +9,17 @@
 #include <vector>
 
 #include "core/types.h"
-#include "sim/scenegen.h"
+#include "sim/scenegen/scenegen.h"
 #include "tools/floorbench/commands.h"
 
 namespace floorbench::cli {
+namespace {
+
+struct ScenegenArgs {
+  std::string preset, spec, out, write_spec;
+  unsigned seed = 1;
+  bool list = false;
+};
 
 int RunScenegen(const ScenegenArgs& args) {
   namespace fs = std::filesystem;
@@ -29,8 +37,12 @@ int RunScenegen(const ScenegenArgs& args) {
   if (!args.write_spec.empty() && fs::path(args.write_spec) == fs::path(args.out)) {
     throw InputError(args.write_spec + ": --write-spec and --out name the same file");
   }
-  const sim::SceneSpec spec =
-      args.preset.empty() ? sim::ReadSceneSpec(args.spec) : sim::PresetSpec(args.preset);
+  sim::SceneSpec spec;
+  try {
+    spec = args.preset.empty() ? sim::ReadSceneSpec(args.spec) : sim::PresetSpec(args.preset);
+  } catch (const OptionError& e) {  // an unknown preset: name the flag
+    throw InputError("--preset: " + e.problem());
+  }
   const sim::GeneratedScene scene = sim::GenerateScene(spec, args.seed);
   int asked = 0;
   for (const sim::Block& block : spec.objects) {
@@ -51,6 +63,22 @@ int RunScenegen(const ScenegenArgs& args) {
               args.preset.empty() ? args.spec.c_str() : ("preset " + args.preset).c_str(),
               args.seed);
   return 0;
+}
+
+}  // namespace
+
+void AddScenegenCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "scenegen", "Generate a labelled indoor glTF scene (.glb) from a preset or a JSON spec");
+  ScenegenArgs& args = runner->Add(cmd, RunScenegen);
+  cmd->add_flag("--list", args.list, "List the presets and exit");
+  cmd->add_option("--preset", args.preset, "Preset name (see --list)");
+  cmd->add_option("--spec", args.spec, "Scene spec JSON (docs/scenegen.md)");
+  cmd->add_option("--seed", args.seed, "Seed of textures and scattered objects")
+      ->capture_default_str();
+  cmd->add_option("--out", args.out, "Scene to write (.glb)");
+  cmd->add_option("--write-spec", args.write_spec,
+                  "Also write the full spec (every default filled in) as JSON");
 }
 
 }  // namespace floorbench::cli

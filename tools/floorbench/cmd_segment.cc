@@ -1,38 +1,71 @@
-// floorbench segment: one frame or a folder of frames through one detector.
-#include <cmath>
+// floorbench segment: one frame or a folder of frames through one detector; floorbench
+// calibrate: a detector's calibration (A1's reference curve) from a ground-only frame.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <string>
 
-#include "core/curve_detectors.h"
 #include "core/depth_io.h"
 #include "core/overlay.h"
+#include "tools/floorbench/cli_options.h"
 #include "tools/floorbench/commands.h"
+#include "tools/floorbench/detector_flags.h"
 #include "tools/floorbench/frames.h"
-#include "tools/floorbench/methods.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/staged_folder.h"
 
 namespace floorbench::cli {
 namespace {
 
-MethodParameters Parameters(const SegmentArgs& args, const DepthImage* first_frame) {
-  MethodParameters p;
-  p.threshold = args.threshold;
-  if (!args.threshold_mode.empty()) p.threshold_mode = args.threshold_mode;
-  if (!args.reference.empty()) {
-    p.reference = ReadReferenceCurve(args.reference);
-    if (first_frame != nullptr && p.reference->height > 0 &&
-        p.reference->height != first_frame->rows) {
-      throw InputError(args.reference + ": reference was fitted on " +
-                       std::to_string(p.reference->height) + " rows, frames have " +
-                       std::to_string(first_frame->rows));
+using detectors::Calibration;
+using detectors::Detection;
+using detectors::DetectorInfo;
+
+struct SegmentArgs {
+  std::string method, depth, labels, overlay, intrinsics, reference;
+  ThresholdFlags threshold;
+  std::vector<std::string> set;
+  std::optional<double> depth_scale;  // default 1000 (mm), 5000 for TUM folders
+};
+
+struct CalibrateArgs {
+  std::string method = "a1", depth, out, intrinsics;
+  double depth_scale = 1000.0;
+  std::optional<double> loss_scale_m;
+  std::vector<std::string> set;
+};
+
+// The chosen detector, configured and built once for every frame.
+struct Configured {
+  const DetectorInfo* info = nullptr;
+  std::unique_ptr<detectors::Options> options;
+  std::optional<Calibration> calibration;
+  std::unique_ptr<detectors::Detector> detector;
+
+  nlohmann::json Report(const Detection& d) const {
+    return detectors::Report(*info, *options, *detector, d);
+  }
+};
+
+Configured Configure(const SegmentArgs& args, const DepthImage& first_frame) {
+  Configured c;
+  c.info = &detectors::FindDetector(args.method);
+  c.options = detectors::ConfiguredOptions(*c.info, FlagOverrides(args.threshold, args.set));
+  if (c.info->calibration) {
+    if (args.reference.empty()) {
+      throw InputError("method " + c.info->name + " needs " + c.info->calibration->hint);
+    }
+    c.calibration = c.info->calibration->read(args.reference);
+    if (c.calibration->height > 0 && c.calibration->height != first_frame.rows) {
+      throw InputError(args.reference + ": " + c.info->calibration->what + " was fitted on " +
+                       std::to_string(c.calibration->height) + " rows, frames have " +
+                       std::to_string(first_frame.rows));
     }
   }
-  if (ParseMethod(args.method) == Method::kA1 && !p.reference) {
-    throw InputError("method a1 needs --reference REF.json (make one with floorbench calibrate)");
-  }
-  return p;
+  c.detector = c.info->build(*c.options, c.calibration ? &*c.calibration : nullptr);
+  return c;
 }
 
 // Refuses outputs that would overwrite the input or each other.
@@ -54,16 +87,16 @@ void CheckDistinctPaths(const SegmentArgs& args) {
 int SegmentFile(const SegmentArgs& args, CameraIntrinsics k) {
   const DepthImage depth =
       LoadFrame(args.depth, &k, args.depth_scale.value_or(1000.0), !args.intrinsics.empty());
-  const MethodRun run = RunMethod(ParseMethod(args.method), depth, k, Parameters(args, &depth));
-  std::vector<std::pair<cv::Mat, std::string>> outputs = {{run.result.labels, args.labels}};
-  if (!args.overlay.empty()) {
-    outputs.emplace_back(RenderOverlay(depth, run.result.labels), args.overlay);
-  }
+  const Configured c = Configure(args, depth);
+  const Detection run = c.detector->Run(depth, k);
+  const LabelImage& labels = run.result().labels;
+  std::vector<std::pair<cv::Mat, std::string>> outputs = {{labels, args.labels}};
+  if (!args.overlay.empty()) outputs.emplace_back(RenderOverlay(depth, labels), args.overlay);
   WriteImagesAtomic(outputs);
-  nlohmann::json report = run.report;
+  nlohmann::json report = c.Report(run);
   report["file"] = args.depth;
   std::cout << report.dump() << std::endl;
-  return run.result.ok() ? 0 : 1;
+  return run.result().ok() ? 0 : 1;
 }
 
 int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
@@ -75,22 +108,21 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   StagedFolder labels(args.labels);
   std::optional<StagedFolder> overlays;
   if (!args.overlay.empty()) overlays.emplace(args.overlay);
-  std::optional<MethodParameters> parameters;
-  const Method method = ParseMethod(args.method);
+  std::optional<Configured> c;
   ProgressBar progress("segment " + args.method, static_cast<int>(frames.size()));
   std::vector<std::string> lines;
   int failed = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     const DepthImage depth = LoadFrame(frames[i], &k, scale, !args.intrinsics.empty());
-    if (!parameters) parameters = Parameters(args, &depth);
-    const MethodRun run = RunMethod(method, depth, k, *parameters);
+    if (!c) c = Configure(args, depth);
+    const Detection run = c->detector->Run(depth, k);
     const std::string name = std::filesystem::path(frames[i]).stem().string() + ".png";
-    WriteImageAtomic(run.result.labels, labels.Path(name));
-    if (overlays) WriteImageAtomic(RenderOverlay(depth, run.result.labels), overlays->Path(name));
-    nlohmann::json report = run.report;
+    WriteImageAtomic(run.result().labels, labels.Path(name));
+    if (overlays) WriteImageAtomic(RenderOverlay(depth, run.result().labels), overlays->Path(name));
+    nlohmann::json report = c->Report(run);
     report["file"] = frames[i];
     lines.push_back(report.dump());
-    failed += !run.result.ok();
+    failed += !run.result().ok();
     progress.Update(static_cast<int>(i + 1));
   }
   progress.Finish();
@@ -106,44 +138,82 @@ int SegmentFolder(const SegmentArgs& args, CameraIntrinsics k) {
   return failed > 0 ? 1 : 0;
 }
 
-}  // namespace
+void CheckDepthScale(std::optional<double> depth_scale) {
+  try {
+    DepthReadOptions{depth_scale.value_or(1000.0)}.Check();
+  } catch (const OptionError& e) {  // name the flag that set the field
+    throw InputError("--depth-scale " + e.problem());
+  }
+}
 
 int RunSegment(const SegmentArgs& args) {
   const CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
-  DepthReadOptions{args.depth_scale.value_or(1000.0)}.Check();
+  CheckDepthScale(args.depth_scale);
   CheckDistinctPaths(args);
   if (std::filesystem::is_directory(args.depth)) return SegmentFolder(args, k);
   return SegmentFile(args, k);
 }
 
 int RunCalibrate(const CalibrateArgs& args) {
+  const DetectorInfo& info = detectors::FindDetector(args.method);
+  if (!info.calibration) throw InputError("method " + info.name + " needs no calibration");
+  std::vector<detectors::Override> overrides;
+  if (args.loss_scale_m) {
+    overrides.push_back({"calibration.loss_scale_m", *args.loss_scale_m,
+                         "--loss " + NumberText(*args.loss_scale_m)});
+  }
+  for (const detectors::Override& o : detectors::ParseSetFlags(args.set)) overrides.push_back(o);
+  const auto options = detectors::ConfiguredOptions(info, overrides);
   CameraIntrinsics k = LoadIntrinsics(args.intrinsics);
+  CheckDepthScale(args.depth_scale);
   const DepthImage depth = LoadFrame(args.depth, &k, args.depth_scale, !args.intrinsics.empty());
-  if (!(args.loss_scale_m >= 0) || !std::isfinite(args.loss_scale_m)) {
-    throw InputError("--loss must be a finite number >= 0 (metres; 0 = least squares)");
-  }
-  CurveFitOptions options;
-  options.loss_scale_m = args.loss_scale_m;
-  const CurveFitSummary fit = CalibrateReferenceCurve(depth, options);
-  if (!fit.ok()) {
-    throw InputError(args.depth + ": reference curve fit failed (" +
-                     std::string(StatusName(fit.status)) + "): " + fit.message);
-  }
-  ReferenceCurve ref{fit.curve, fit.rms_m, depth.cols, depth.rows, args.depth};
-  WriteReferenceCurve(ref, args.out);
-  const nlohmann::json report = {{"status", "ok"},
-                                 {"reference", args.out},
-                                 {"model",
-                                  {{"formula", "a*exp(b*row) + c*exp(d*row)"},
-                                   {"a", fit.curve.a},
-                                   {"b", fit.curve.b},
-                                   {"c", fit.curve.c},
-                                   {"d", fit.curve.d}}},
-                                 {"fit_rms_m", fit.rms_m},
-                                 {"pixels", fit.num_points},
-                                 {"iterations", fit.iterations}};
+  const Calibration calibration = info.calibration->make(depth, k, *options, args.depth);
+  info.calibration->write(calibration, args.out);
+  nlohmann::json report = calibration.report;
+  report["status"] = "ok";
+  report["method"] = info.name;
+  report["reference"] = args.out;
+  report["options"] = options->ToJson();
   std::cout << report.dump() << std::endl;
   return 0;
+}
+
+}  // namespace
+
+void AddSegmentCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand("segment",
+                                      "Label a depth frame (or a folder of them) as ground, "
+                                      "obstacle and drop-off");
+  SegmentArgs& args = runner->Add(cmd, RunSegment);
+  AddMethodOption(cmd, &args.method);
+  cmd->add_option("--depth", args.depth, "Depth frame (PNG/EXR) or folder of frames")->required();
+  cmd->add_option("--labels", args.labels, "Label PNG to write (a folder when --depth is a folder)")
+      ->required();
+  cmd->add_option("--overlay", args.overlay,
+                  "Colour overlay PNG to write (a folder when --depth is a folder)");
+  cmd->add_option("--reference", args.reference, "A1 reference curve (calibrate)");
+  AddThresholdOptions(cmd, &args.threshold);
+  AddSetOption(cmd, &args.set);
+  AddDepthReadingOptions(
+      cmd, &args.intrinsics, &args.depth_scale, kIntrinsicsHelp,
+      "PNG counts per metre (default 1000 = mm; 5000 for a TUM folder with depth.txt)");
+}
+
+void AddCalibrateCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "calibrate", "Fit A1's reference ground curve to a ground-only depth frame");
+  CalibrateArgs& args = runner->Add(cmd, RunCalibrate);
+  cmd->add_option("--method", args.method, "A method that needs a calibration")
+      ->capture_default_str();
+  cmd->add_option("--depth", args.depth, "Ground-only depth frame (PNG or EXR)")->required();
+  cmd->add_option("--out", args.out, "Reference curve to write (.json)")->required();
+  AddDepthReadingOptions(cmd, &args.intrinsics, &args.depth_scale, kIntrinsicsHelp,
+                         "PNG counts per metre (1000 = mm, 5000 = TUM)");
+  args.loss_scale_m = 0.05;  // robust: the far rows, where eq. 1 fits a floor worst, pull less
+  cmd->add_option("--loss", args.loss_scale_m,
+                  "Cauchy loss scale in metres (calibration.loss_scale_m); 0 = plain least squares")
+      ->capture_default_str();
+  AddSetOption(cmd, &args.set);
 }
 
 }  // namespace floorbench::cli

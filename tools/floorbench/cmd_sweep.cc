@@ -2,6 +2,7 @@
 // threshold. Each cell renders its frames, segments and scores them; rows go to SQLite.
 #include <tbb/parallel_for.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -11,21 +12,21 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 
-#include "core/curve_detectors.h"
 #include "core/evaluation.h"
 #include "core/metrics.h"
 #include "core/types.h"
-#include "sim/json_fields.h"
+#include "sim/gltf_loader.h"
 #include "sim/raycaster.h"
-#include "sim/scene.h"
-#include "sim/scenegen.h"
+#include "sim/recipe.h"
+#include "sim/scenegen/scenegen.h"
 #include "sim/sensor_model.h"
 #include "sim/trajectory.h"
 #include "tools/floorbench/commands.h"
-#include "tools/floorbench/methods.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/sweep_db.h"
+#include "tools/floorbench/sweep_spec.h"
 
 namespace floorbench::cli {
 namespace {
@@ -33,119 +34,10 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-struct SweepSpec {
-  std::vector<std::string> scenes = {"office"};
-  std::vector<int> obstacles;  // non-empty: generated rooms with this many scattered objects
-  std::vector<double> heights = {0.6}, pitches = {20}, rolls = {0}, noise = {1};
-  std::vector<std::string> methods = {"a2", "plane"};
-  std::vector<std::optional<double>> thresholds = {std::nullopt};
-  int frames = 3;
-  double scale = 0.5;
-  std::uint32_t seed = 1;
-  std::string sensor = "kinect";
+struct SweepArgs {
+  std::string spec, db, scenes;
+  int max_cells = 0;  // > 0: stop after this many rendering cells (the rest resume later)
 };
-
-std::vector<double> Numbers(const Json& j, const char* key, std::vector<double> fallback,
-                            const std::string& where) {
-  if (!j.contains(key)) return fallback;
-  const Json& v = j[key];
-  if (!v.is_array() || v.empty()) throw InputError(where + ": '" + key + "' must be a list");
-  std::vector<double> out;
-  for (const Json& x : v) {
-    if (!x.is_number() || !std::isfinite(x.get<double>())) {
-      throw InputError(where + ": '" + key + "' must hold numbers");
-    }
-    out.push_back(x.get<double>());
-  }
-  return out;
-}
-
-const Json& List(const Json& a, const char* key, const std::string& where) {
-  if (!a[key].is_array() || a[key].empty()) {
-    throw InputError(where + ": '" + key + "' must be a non-empty list");
-  }
-  return a[key];
-}
-
-SweepSpec ParseSpec(const Json& j, const std::string& path) {
-  if (!j.is_object() || !j.contains("axes") || !j["axes"].is_object()) {
-    throw InputError(path + ": a sweep spec is an object with \"axes\" (docs/experiments.md)");
-  }
-  for (const auto& [key, value] : j.items()) {
-    if (key != "axes" && key != "frames" && key != "scale" && key != "seed" && key != "sensor" &&
-        key != "name" && key != "description") {
-      throw InputError(path + ": unknown key '" + key + "'");
-    }
-  }
-  SweepSpec s;
-  const Json& a = j["axes"];
-  const std::string where = path + ": axes";
-  for (const auto& [key, value] : a.items()) {
-    static const std::set<std::string> known = {"scene",    "obstacles",   "height_m", "pitch_deg",
-                                                "roll_deg", "noise_scale", "method",   "threshold"};
-    if (!known.count(key)) throw InputError(where + ": unknown axis '" + key + "'");
-  }
-  if (a.contains("scene")) {
-    s.scenes.clear();
-    for (const Json& x : List(a, "scene", where)) {
-      if (!x.is_string()) throw InputError(where + ": 'scene' holds names or .glb paths");
-      s.scenes.push_back(x.get<std::string>());
-    }
-  }
-  for (double n :
-       a.contains("obstacles") ? Numbers(a, "obstacles", {}, where) : std::vector<double>{}) {
-    if (n < 0 || n > 200 || n != std::floor(n)) throw InputError(where + ": obstacles 0..200");
-    s.obstacles.push_back(static_cast<int>(n));
-  }
-  s.heights = Numbers(a, "height_m", s.heights, where);
-  s.pitches = Numbers(a, "pitch_deg", s.pitches, where);
-  s.rolls = Numbers(a, "roll_deg", s.rolls, where);
-  s.noise = Numbers(a, "noise_scale", s.noise, where);
-  for (double n : s.noise) {
-    if (n < 0 || n > 20) throw InputError(where + ": noise_scale in [0, 20]");
-  }
-  if (a.contains("method")) {
-    s.methods.clear();
-    for (const Json& x : List(a, "method", where)) {
-      if (!x.is_string()) throw InputError(where + ": 'method' holds method names");
-      ParseMethod(x.get<std::string>());
-      s.methods.push_back(x.get<std::string>());
-    }
-  }
-  if (a.contains("threshold")) {
-    s.thresholds.clear();
-    for (const Json& x : List(a, "threshold", where)) {
-      if (!x.is_null() && !(x.is_number() && x.get<double>() > 0)) {
-        throw InputError(where + ": thresholds are numbers > 0 or null (the method's default)");
-      }
-      s.thresholds.push_back(x.is_null() ? std::nullopt : std::optional<double>(x.get<double>()));
-    }
-  }
-  s.frames = sim::JsonWholeNumber(j, "frames", s.frames, 1, 1000, path);
-  s.seed = static_cast<std::uint32_t>(sim::JsonWholeNumber(j, "seed", 1, 0, 1 << 30, path));
-  if (j.contains("scale")) {
-    if (!j["scale"].is_number()) throw InputError(path + ": 'scale' must be a number");
-    s.scale = j["scale"].get<double>();
-  }
-  if (j.contains("sensor")) {
-    if (!j["sensor"].is_string()) throw InputError(path + ": 'sensor' must be a string");
-    s.sensor = j["sensor"].get<std::string>();
-  }
-  if (!(s.scale > 0.05 && s.scale <= 2)) throw InputError(path + ": scale in (0.05, 2]");
-  // Every rig up front: a bad value must not fail the sweep halfway, its database half full.
-  for (double h : s.heights) {
-    for (double p : s.pitches) {
-      for (double r : s.rolls) {
-        sim::Rig rig;
-        rig.height_m = h;
-        rig.pitch_deg = p;
-        rig.roll_deg = r;
-        rig.Check(where);
-      }
-    }
-  }
-  return s;
-}
 
 // A room with `count` objects scattered in front of the robot (obstacle-density axis).
 sim::Scene DensityScene(int count, std::uint32_t seed, const fs::path& cache) {
@@ -182,7 +74,65 @@ std::vector<RenderCell> RenderCells(const SweepSpec& s, int scenes) {
   return cells;
 }
 
-}  // namespace
+// One configuration's detector at one rendering cell, or why it cannot run there.
+struct CellDetector {
+  std::unique_ptr<detectors::Detector> detector;
+  std::string failure;  // non-empty: the calibration failed (no floor in view at this rig)
+};
+
+std::vector<CellDetector> BuildCellDetectors(const std::vector<DetectConfig>& configs,
+                                             const DepthImage& ground_only,
+                                             const CameraIntrinsics& k) {
+  std::vector<CellDetector> built;
+  for (const DetectConfig& config : configs) {
+    const detectors::DetectorInfo& info = detectors::FindDetector(config.method);
+    const auto options = detectors::ConfiguredOptions(info, config.overrides);
+    CellDetector d;
+    std::optional<detectors::Calibration> calibration;
+    if (info.calibration) {
+      try {
+        calibration = info.calibration->make(ground_only, k, *options, "sweep");
+      } catch (const InputError&) {
+        d.failure = info.name + " " + info.calibration->what + " fit failed";
+      }
+    }
+    if (d.failure.empty()) d.detector = info.build(*options, calibration ? &*calibration : nullptr);
+    built.push_back(std::move(d));
+  }
+  return built;
+}
+
+// A frame's scores, fit and timing under one detector; a detector that cannot run scores as no
+// ground wherever there is depth.
+SweepRow ScoreFrame(const CellDetector& d, const DepthImage& depth, const CameraIntrinsics& k,
+                    const LabelImage& truth) {
+  std::optional<detectors::Detection> run;
+  SegmentationResult failed;
+  if (d.detector) {
+    run = d.detector->Run(depth, k);
+  } else {
+    MarkFailed(depth, Status::kFitFailed, d.failure, &failed);
+  }
+  const SegmentationResult& result = run ? run->result() : failed;
+  const LabelScore s = ScoreLabels(LabelsForScoring(result, depth), truth);
+  SweepRow row;
+  const bool scored = s.scored > 0;
+  const double nan = std::nan("");
+  row.accuracy = scored ? s.Accuracy() : nan;
+  row.precision = scored ? s.Precision() : nan;
+  row.recall = scored ? s.Recall() : nan;
+  row.f1 = scored ? s.F1() : nan;
+  row.iou = scored ? s.IoU() : nan;
+  row.tp = s.TruePositives();
+  row.fp = s.FalsePositives();
+  row.fn = s.FalseNegatives();
+  row.tn = s.TrueNegatives();
+  row.fit_rms = result.ok() ? result.fit_rms : nan;
+  row.reliable = result.reliable;
+  row.status = std::string(StatusName(result.status));
+  row.ms = run ? run->milliseconds() : 0;
+  return row;
+}
 
 int RunSweep(const SweepArgs& args) {
   if (!fs::is_regular_file(args.spec)) throw InputError(args.spec + ": no such sweep spec");
@@ -195,7 +145,7 @@ int RunSweep(const SweepArgs& args) {
   }
   SweepSpec spec;
   try {
-    spec = ParseSpec(spec_json, args.spec);
+    spec = ParseSweepSpec(spec_json, args.spec);
   } catch (const Json::exception& e) {  // a value of the wrong type somewhere we did not check
     throw InputError(args.spec + ": wrong type (" + std::string(e.what()) + ")");
   }
@@ -225,17 +175,12 @@ int RunSweep(const SweepArgs& args) {
   }
   std::vector<std::unique_ptr<sim::RayCaster>> casters;
   for (const sim::Scene& s : scenes) casters.push_back(std::make_unique<sim::RayCaster>(s));
-  sim::Scene floor_only;
-  floor_only.meshes.push_back(sim::Mesh{"floor",
-                                        {{-20, 0, -20}, {-20, 0, 20}, {20, 0, 20}, {20, 0, -20}},
-                                        {},
-                                        {{0, 1, 2}, {0, 2, 3}},
-                                        {Label::kGround, Label::kGround},
-                                        -1});
+  const sim::Scene floor_only = sim::GroundOnlyScene(0.0);
   const sim::RayCaster floor_caster(floor_only);
+  const std::vector<DetectConfig> configs = DetectConfigs(spec);
 
   const std::vector<RenderCell> cells = RenderCells(spec, static_cast<int>(scenes.size()));
-  const int detect = static_cast<int>(spec.methods.size() * spec.thresholds.size());
+  const int detect = static_cast<int>(configs.size());
   const std::set<int> done = db.DoneCells();
   std::vector<int> todo;
   for (int r = 0; r < static_cast<int>(cells.size()); ++r) {
@@ -262,17 +207,17 @@ int RunSweep(const SweepArgs& args) {
     rig.height_m = c.height;
     rig.pitch_deg = c.pitch;
     rig.roll_deg = c.roll;
-    rig.Check("sweep cell " + std::to_string(r));
+    CheckAt(rig, "sweep cell " + std::to_string(r));
+    CheckAt(model, "sweep cell " + std::to_string(r) + ": sensor");
     // Frames: the robot at the origin turning from -15 to +15 degrees.
     sim::Trajectory turn;
     for (int f = 0; f < spec.frames; ++f) {
       turn.robot.push_back({0, 0, spec.frames == 1 ? 0.0 : -15.0 + 30.0 * f / (spec.frames - 1)});
     }
     const std::vector<sim::FramePose> poses = sim::PlanFrames(rig, turn, spec.frames);
-    std::optional<ReferenceCurve> reference;
-    bool reference_ok = true;
     const sim::Scene& scene = scenes[static_cast<std::size_t>(c.scene)];
     std::vector<SweepRow> rows;
+    std::vector<CellDetector> detectors;
     for (int f = 0; f < spec.frames; ++f) {
       sim::FramePose pose = poses[static_cast<std::size_t>(f)];
       pose.camera.height_m += scene.floor_y;
@@ -280,59 +225,28 @@ int RunSweep(const SweepArgs& args) {
       const sim::CastResult exact = casters[static_cast<std::size_t>(c.scene)]->Cast(
           k, pose.camera.WorldFromCamera(), model.Cast());
       const DepthImage depth = sim::ApplySensorModel(exact, model, k, seed);
-      for (std::size_t m = 0; m < spec.methods.size(); ++m) {
-        const Method method = ParseMethod(spec.methods[m]);
-        if (method == Method::kA1 && !reference) {
-          // A1's reference: the floor alone at this cell's rig.
-          const sim::CastResult ground = floor_caster.Cast(
-              k, sim::PlanFrames(rig, {}, 1)[0].camera.WorldFromCamera(), model.Cast());
-          const CurveFitSummary fit =
-              CalibrateReferenceCurve(sim::ApplySensorModel(ground, model, k, seed ^ 7u), {});
-          reference_ok = fit.ok();
-          reference = ReferenceCurve{fit.curve, fit.rms_m, k.width, k.height, "sweep"};
-        }
-        for (std::size_t th = 0; th < spec.thresholds.size(); ++th) {
-          MethodParameters p;
-          p.reference = reference;
-          p.threshold = spec.thresholds[th];
-          if (p.threshold) p.threshold_mode = "constant";
-          MethodRun run;
-          if (method == Method::kA1 && !reference_ok) {
-            // No reference curve at this rig (no floor in view): A1 cannot run.
-            MarkFailed(depth, Status::kFitFailed, "A1 reference fit failed", &run.result);
-          } else {
-            run = RunMethod(method, depth, k, p);
-          }
-          const LabelScore s = ScoreLabels(LabelsForScoring(run.result, depth), exact.labels);
-          SweepRow row;
-          row.cell = r * detect + static_cast<int>(m * spec.thresholds.size() + th);
-          row.frame = f;
-          row.scene = scene_names[static_cast<std::size_t>(c.scene)];
-          row.obstacles = spec.obstacles.empty() ? -1 : spec.obstacles[c.scene];
-          row.height_m = c.height;
-          row.pitch_deg = c.pitch;
-          row.roll_deg = c.roll;
-          row.noise_scale = c.noise;
-          row.method = spec.methods[m];
-          row.default_threshold = !spec.thresholds[th];
-          row.threshold = spec.thresholds[th].value_or(0);
-          const bool scored = s.scored > 0;
-          const double nan = std::nan("");
-          row.accuracy = scored ? s.Accuracy() : nan;
-          row.precision = scored ? s.Precision() : nan;
-          row.recall = scored ? s.Recall() : nan;
-          row.f1 = scored ? s.F1() : nan;
-          row.iou = scored ? s.IoU() : nan;
-          row.tp = s.TruePositives();
-          row.fp = s.FalsePositives();
-          row.fn = s.FalseNegatives();
-          row.tn = s.TrueNegatives();
-          row.fit_rms = run.result.ok() ? run.result.fit_rms : std::nan("");
-          row.reliable = run.result.reliable;
-          row.status = std::string(StatusName(run.result.status));
-          row.ms = run.milliseconds;
-          rows.push_back(row);
-        }
+      if (detectors.empty()) {
+        // A calibration (A1's reference) is of the floor alone at this cell's rig.
+        const sim::CastResult ground = floor_caster.Cast(
+            k, sim::PlanFrames(rig, {}, 1)[0].camera.WorldFromCamera(), model.Cast());
+        detectors =
+            BuildCellDetectors(configs, sim::ApplySensorModel(ground, model, k, seed ^ 7u), k);
+      }
+      for (std::size_t d = 0; d < configs.size(); ++d) {
+        SweepRow row = ScoreFrame(detectors[d], depth, k, exact.labels);
+        row.cell = r * detect + static_cast<int>(d);
+        row.frame = f;
+        row.scene = scene_names[static_cast<std::size_t>(c.scene)];
+        row.obstacles = spec.obstacles.empty() ? -1 : spec.obstacles[c.scene];
+        row.height_m = c.height;
+        row.pitch_deg = c.pitch;
+        row.roll_deg = c.roll;
+        row.noise_scale = c.noise;
+        row.method = configs[d].method;
+        row.default_threshold = !configs[d].threshold;
+        row.threshold = configs[d].threshold.value_or(0);
+        row.parameters = configs[d].parameters.dump();
+        rows.push_back(std::move(row));
       }
     }
     std::vector<int> ids;
@@ -351,6 +265,19 @@ int RunSweep(const SweepArgs& args) {
       "--x AXIS [--y AXIS] --out FIGURE.png\n",
       todo.size() * detect, seconds, db_path.c_str());
   return 0;
+}
+
+}  // namespace
+
+void AddSweepCommand(CLI::App* app, CommandRunner* runner) {
+  CLI::App* cmd = app->add_subcommand(
+      "sweep", "Sensitivity sweep: render, segment and score a grid of cells into SQLite");
+  SweepArgs& args = runner->Add(cmd, RunSweep);
+  cmd->add_option("spec", args.spec, "Sweep spec JSON (docs/experiments.md)")->required();
+  cmd->add_option("--db", args.db, "SQLite database (default: the spec's name .sqlite)");
+  cmd->add_option("--max-cells", args.max_cells,
+                  "Stop after this many rendering cells (a later run resumes)");
+  cmd->add_option("--scenes", args.scenes, "Scenes folder (see dataset)");
 }
 
 }  // namespace floorbench::cli

@@ -1,46 +1,58 @@
-// The floorbench subcommands.
+// The floorbench subcommands: how each one registers itself, and the runs other commands call.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace floorbench::cli {
 
-struct SegmentArgs {
-  std::string method, depth, labels, overlay, intrinsics, reference, threshold_mode;
-  std::optional<double> threshold;
-  std::optional<double> depth_scale;  // default 1000 (mm), 5000 for TUM folders
-};
-int RunSegment(const SegmentArgs& args);
+// The subcommands' runs, each with the arguments its flags are parsed into; after parsing, Run()
+// runs the one the command line chose.
+class CommandRunner {
+ public:
+  // Makes `run` the action of `command` and returns its arguments (default values, owned here) for
+  // the command's flags to bind to.
+  template <typename Args>
+  Args& Add(CLI::App* command, int (*run)(const Args&)) {
+    auto args = std::make_shared<Args>();
+    commands_.push_back({command, [args, run] { return run(*args); }});
+    return *args;
+  }
 
-struct CalibrateArgs {
-  std::string depth, out, intrinsics;
-  double depth_scale = 1000.0;
-  double loss_scale_m = 0.05;
-};
-int RunCalibrate(const CalibrateArgs& args);
+  // The exit code of the parsed command's run; 0 if none was parsed.
+  int Run() const;
 
-struct RenderArgs {
-  std::string scene, rig, trajectory, sensor = "kinect", out, intrinsics;
-  std::optional<double> height, pitch, roll;
-  int frames = 0;
-  unsigned seed = 1;
-  bool no_rgb = false;
+ private:
+  struct Command {
+    CLI::App* app;
+    std::function<int()> run;
+  };
+  std::vector<Command> commands_;
 };
-int RunRender(const RenderArgs& args);
 
-struct NoiseArgs {
-  std::string sensor = "kinect", out;
-  unsigned seed = 1;
-};
-int RunNoiseProfile(const NoiseArgs& args);
+// One per subcommand, in its cmd_*.cc beside its run: adds the subcommand and its flags to `app`
+// and its run to `runner`. cli.cc lists them in the order of floorbench --help.
+void AddDemoCommand(CLI::App* app, CommandRunner* runner);
+void AddCalibrateCommand(CLI::App* app, CommandRunner* runner);  // cmd_segment.cc
+void AddRenderCommand(CLI::App* app, CommandRunner* runner);
+void AddEvalCommand(CLI::App* app, CommandRunner* runner);
+void AddExperimentCommand(CLI::App* app, CommandRunner* runner);
+void AddSweepCommand(CLI::App* app, CommandRunner* runner);
+void AddDatasetCommand(CLI::App* app, CommandRunner* runner);  // dataset list | make
+void AddPreviewCommand(CLI::App* app, CommandRunner* runner);
+void AddNoiseProfileCommand(CLI::App* app, CommandRunner* runner);
+void AddScenegenCommand(CLI::App* app, CommandRunner* runner);
+void AddSegmentCommand(CLI::App* app, CommandRunner* runner);
+void AddMethodsCommand(CLI::App* app, CommandRunner* runner);
 
-struct ScenegenArgs {
-  std::string preset, spec, out, write_spec;
-  unsigned seed = 1;
-  bool list = false;
-};
-int RunScenegen(const ScenegenArgs& args);
+// The commands other commands run (experiment renders datasets and evaluates them).
 
 struct DatasetArgs {
   std::string name, out, scenes;
@@ -52,38 +64,5 @@ int RunDatasetList(const DatasetArgs& args);
 int RunDatasetMake(const DatasetArgs& args);
 // The scenes folder: --scenes, else $FLOORBENCH_SCENES, else the source tree's scenes/.
 std::string ScenesDir(const std::string& flag);
-
-struct PreviewArgs {
-  std::string scene, rig, sensor = "kinect", out;
-  std::optional<double> height, pitch, roll;
-  double x = 0, z = 0, yaw = 0;
-};
-int RunPreview(const PreviewArgs& args);
-
-struct EvalArgs {
-  std::string dataset, method, reference, thresholds, out, intrinsics;
-  std::optional<double> depth_scale;
-};
-int RunEval(const EvalArgs& args);
-
-struct ExperimentArgs {
-  std::string name, out = "paper_report", data, scenes;
-  int frames = 0;      // > 0: at most this many frames per shot
-  double scale = 1.0;  // image size factor
-};
-int RunExperiment(const ExperimentArgs& args);
-
-struct SweepArgs {
-  std::string spec, db, scenes;
-  int max_cells = 0;  // > 0: stop after this many rendering cells (the rest resume later)
-};
-int RunSweep(const SweepArgs& args);
-
-struct DemoArgs {
-  std::string out = "demo_out";
-  int repeats = 20;
-  unsigned seed = 7;
-};
-int RunDemo(const DemoArgs& args);
 
 }  // namespace floorbench::cli

@@ -37,6 +37,14 @@ class ProgressBar {
     std::fflush(stderr);
     drawn_ = true;
   }
+  // For work whose size is known only once it starts.
+  void Update(int done, int total) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      total_ = total;
+    }
+    Update(done);
+  }
   void Finish() {
     const std::lock_guard<std::mutex> lock(mutex_);
     if (drawn_) std::fputc('\n', stderr);

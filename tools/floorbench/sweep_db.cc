@@ -16,9 +16,16 @@ CREATE TABLE IF NOT EXISTS results (
   method TEXT, threshold REAL, default_threshold INTEGER,
   accuracy REAL, precision REAL, recall REAL, f1 REAL, iou REAL,
   tp INTEGER, fp INTEGER, fn INTEGER, tn INTEGER,
-  fit_rms REAL, reliable INTEGER, status TEXT, ms REAL,
+  fit_rms REAL, reliable INTEGER, status TEXT, ms REAL, parameters TEXT,
   PRIMARY KEY (cell, frame));
 )";
+
+// The columns of a results row, in the order Commit binds them.
+constexpr const char* kInsert =
+    "INSERT INTO results (cell, frame, scene, obstacles, height_m, pitch_deg, roll_deg, "
+    "noise_scale, method, threshold, default_threshold, accuracy, precision, recall, f1, iou, tp, "
+    "fp, fn, tn, fit_rms, reliable, status, ms, parameters) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+    "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
 
 // Binds and steps one prepared statement; finalizes it whatever happens.
 class Statement {
@@ -54,6 +61,7 @@ SweepDatabase::SweepDatabase(const std::string& path, const std::string& spec_js
   sqlite3_busy_timeout(db_, 5000);
   try {
     Exec(kSchema);
+    AddParametersColumn();
     Statement find(db_, "SELECT value FROM meta WHERE key = 'spec'", path_);
     if (sqlite3_step(find.get()) == SQLITE_ROW) {
       const auto* stored = reinterpret_cast<const char*>(sqlite3_column_text(find.get(), 0));
@@ -72,6 +80,18 @@ SweepDatabase::SweepDatabase(const std::string& path, const std::string& spec_js
 }
 
 SweepDatabase::~SweepDatabase() { sqlite3_close(db_); }
+
+// Databases of sweeps before detector options were an axis lack the column: their rows ran
+// every option at its default, which NULL stands for.
+void SweepDatabase::AddParametersColumn() const {
+  Statement columns(db_,
+                    "SELECT COUNT(*) FROM pragma_table_info('results') WHERE name = "
+                    "'parameters'",
+                    path_);
+  if (sqlite3_step(columns.get()) == SQLITE_ROW && sqlite3_column_int(columns.get(), 0) == 0) {
+    Exec("ALTER TABLE results ADD COLUMN parameters TEXT");
+  }
+}
 
 void SweepDatabase::Exec(const std::string& sql) const {
   char* error = nullptr;
@@ -92,10 +112,7 @@ std::set<int> SweepDatabase::DoneCells() const {
 void SweepDatabase::Commit(const std::vector<int>& cells, const std::vector<SweepRow>& rows) {
   Exec("BEGIN IMMEDIATE");
   try {
-    Statement insert(db_,
-                     "INSERT INTO results VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                     "?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                     path_);
+    Statement insert(db_, kInsert, path_);
     for (const SweepRow& r : rows) {
       sqlite3_stmt* s = insert.get();
       int i = 0;
@@ -134,6 +151,7 @@ void SweepDatabase::Commit(const std::vector<int>& cells, const std::vector<Swee
       sqlite3_bind_int(s, ++i, r.reliable ? 1 : 0);
       sqlite3_bind_text(s, ++i, r.status.c_str(), -1, SQLITE_TRANSIENT);
       sqlite3_bind_double(s, ++i, r.ms);
+      sqlite3_bind_text(s, ++i, r.parameters.c_str(), -1, SQLITE_TRANSIENT);
       insert.Run(db_);
     }
     Statement done(db_, "INSERT INTO cells VALUES (?, datetime('now'))", path_);

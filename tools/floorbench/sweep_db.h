@@ -22,6 +22,7 @@ struct SweepRow {
   double fit_rms = 0, ms = 0;
   bool reliable = false;
   std::string status;
+  std::string parameters = "{}";  // JSON: the detector options the cell set, by key
 };
 
 class SweepDatabase {
@@ -40,6 +41,7 @@ class SweepDatabase {
 
  private:
   void Exec(const std::string& sql) const;
+  void AddParametersColumn() const;
   sqlite3* db_ = nullptr;
   std::string path_;
 };

@@ -15,7 +15,7 @@
 #include <system_error>
 
 #include "core/depth_io.h"
-#include "sim/scenegen_internal.h"
+#include "sim/scenegen/internal.h"
 
 namespace floorbench::sim {
 namespace {
@@ -25,17 +25,6 @@ using scenegen::Part;
 constexpr int kArrayBuffer = 34962;
 constexpr int kElementArrayBuffer = 34963;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-
-const char* LabelName(Label label) {
-  switch (label) {
-    case Label::kGround:
-      return "ground";
-    case Label::kDropOff:
-      return "drop";
-    default:
-      return "obstacle";
-  }
-}
 
 double SrgbToLinear(double c) {
   return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
@@ -256,13 +245,12 @@ class GltfWriter {
 
 void ScenegenOptions::Check() const {
   if (texture_px < 16 || texture_px > 512 || texture_px % 16 != 0) {
-    throw std::invalid_argument(
-        "ScenegenOptions: texture_px must be a multiple of 16 in [16, 512]");
+    throw OptionError("texture_px", "must be a multiple of 16 in [16, 512]");
   }
   if (png_compression < 0 || png_compression > 9) {
-    throw std::invalid_argument("ScenegenOptions: png_compression must be in [0, 9]");
+    throw OptionError("png_compression", "must be in [0, 9]");
   }
-  if (max_triangles == 0) throw std::invalid_argument("ScenegenOptions: max_triangles is 0");
+  if (max_triangles == 0) throw OptionError("max_triangles", "must be positive");
 }
 
 GeneratedScene GenerateScene(const SceneSpec& spec, std::uint32_t seed,

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sim/scenegen_internal.h"
+#include "sim/scenegen/internal.h"
 
 namespace floorbench::sim::scenegen {
 namespace {

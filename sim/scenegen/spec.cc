@@ -6,14 +6,15 @@
 #include <fstream>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <type_traits>
 #include <variant>
 
 #include "core/types.h"
-#include "sim/scenegen.h"
-#include "sim/scenegen_internal.h"
+#include "sim/scenegen/internal.h"
+#include "sim/scenegen/scenegen.h"
 
 namespace floorbench::sim {
 namespace {
@@ -23,7 +24,6 @@ using Names = std::initializer_list<const char*>;
 
 const Names kMaterials = {"default", "absorbing", "specular"};
 const Names kTextures = {"tiles", "carpet", "wood", "printed", "checker", "plain"};
-const Names kLabels = {"ground", "obstacle", "drop"};
 const Names kLightTypes = {"directional", "point", "spot"};
 const Names kScatterKinds = {"box", "cylinder"};
 
@@ -98,6 +98,20 @@ class Reader {
     x = String(key, *v, allowed);
   }
 
+  // ground, obstacle or drop_off; "drop", drop_off's name in older specs, is still read.
+  void SurfaceLabel(const std::string& key, Label& x) {
+    const Json* v = Get(key);
+    if (v == nullptr) return;
+    const std::string name = String(key, *v, {});
+    const std::optional<Label> label = name == "drop" ? Label::kDropOff : ParseLabelName(name);
+    if (!label || *label == Label::kInvalid) {
+      Fail(key, "'" + name + "' is not one of " + std::string(LabelName(Label::kGround)) + ", " +
+                    std::string(LabelName(Label::kObstacle)) + ", " +
+                    std::string(LabelName(Label::kDropOff)));
+    }
+    x = *label;
+  }
+
   void StrList(const std::string& key, std::vector<std::string>& x, Names allowed) {
     const Json* v = Get(key);
     if (v == nullptr) return;
@@ -141,6 +155,16 @@ class Reader {
   void TextureSize(const std::string& key, double& x, const std::string& texture) {
     Num(key, x, {0.0, kMaxLength});
     if (x == 0.0) x = scenegen::DefaultTextureSize(texture);
+  }
+
+  // check(), its OptionError named at this object's path.
+  template <typename F>
+  void Checked(const F& check) const {
+    try {
+      check();
+    } catch (const OptionError& e) {
+      Fail(e.key(), e.problem());
+    }
   }
 
   // A key read elsewhere: Finish() accepts it.
@@ -193,6 +217,7 @@ class Writer {
   void Bool(const std::string& key, bool& x) { j_[key] = x; }
   void Str(const std::string& key, std::string& x, Names) { j_[key] = x; }
   void StrList(const std::string& key, std::vector<std::string>& x, Names) { j_[key] = x; }
+  void SurfaceLabel(const std::string& key, Label& x) { j_[key] = std::string(LabelName(x)); }
   template <int N>
   void Vec(const std::string& key, Eigen::Matrix<double, N, 1>& x, const Range&) {
     Json a = Json::array();
@@ -209,9 +234,8 @@ class Writer {
   Json j_ = Json::object();
 };
 
-// Cross-field checks; a no-op for blocks without any.
-template <class V>
-void Check(V&, const BlockBase&) {}
+// Cross-field checks, throwing OptionError naming the key; a no-op for blocks without any.
+void Check(const BlockBase&) {}
 
 // --- The fields of every block ------------------------------------------------------------
 
@@ -277,12 +301,13 @@ void Fields(V& v, TableBlock& b) {
   v.Num("overhang_m", b.overhang_m, {0.0, kMaxLength});
 }
 
-template <class V>
-void Check(V& v, const TableBlock& b) {
-  if (b.top_thickness_m >= b.height_m) v.Fail("top_thickness_m", "must be below height_m");
+void Check(const TableBlock& b) {
+  if (b.top_thickness_m >= b.height_m)
+    throw OptionError("top_thickness_m", "must be below height_m");
   const double span = 2 * (b.overhang_m + b.leg_thickness_m);
   if (span >= b.top_size.minCoeff()) {
-    v.Fail("overhang_m", "the legs (2 x (overhang_m + leg_thickness_m)) do not fit under the top");
+    throw OptionError("overhang_m",
+                      "the legs (2 x (overhang_m + leg_thickness_m)) do not fit under the top");
   }
 }
 
@@ -299,13 +324,12 @@ void Fields(V& v, ChairBlock& b) {
   v.Num("leg_thickness_m", b.leg_thickness_m, kLength);
 }
 
-template <class V>
-void Check(V& v, const ChairBlock& b) {
+void Check(const ChairBlock& b) {
   if (b.seat_thickness_m >= b.seat_height_m) {
-    v.Fail("seat_thickness_m", "must be below seat_height_m");
+    throw OptionError("seat_thickness_m", "must be below seat_height_m");
   }
   if (2 * b.leg_thickness_m >= b.seat_size.minCoeff()) {
-    v.Fail("leg_thickness_m", "two legs do not fit under the seat");
+    throw OptionError("leg_thickness_m", "two legs do not fit under the seat");
   }
 }
 
@@ -321,10 +345,9 @@ void Fields(V& v, StairsDownBlock& b) {
   v.Int("steps", b.steps, 1, 100);
 }
 
-template <class V>
-void Check(V& v, const StairsDownBlock& b) {
+void Check(const StairsDownBlock& b) {
   if (std::fmod(b.yaw_deg, 90.0) != 0.0) {
-    v.Fail("yaw_deg", "must be a multiple of 90 (the floor's opening is axis-aligned)");
+    throw OptionError("yaw_deg", "must be a multiple of 90 (the floor's opening is axis-aligned)");
   }
 }
 
@@ -346,7 +369,7 @@ void Fields(V& v, RampBlock& b) {
   v.Num("width_m", b.width_m, kLength);
   v.Num("length_m", b.length_m, kLength);
   v.Num("rise_m", b.rise_m, kLength);
-  v.Str("label", b.label, kLabels);
+  v.SurfaceLabel("label", b.label);
 }
 
 template <class V>
@@ -411,15 +434,16 @@ void Fields(V& v, ScatterBlock& b) {
   v.Num("specular_fraction", b.specular_fraction, kFraction);
 }
 
-template <class V>
-void Check(V& v, const ScatterBlock& b) {
+void Check(const ScatterBlock& b) {
   if (!(b.area[0] < b.area[2] && b.area[1] < b.area[3])) {
-    v.Fail("area", "must be [x0, z0, x1, z1] with x0 < x1 and z0 < z1");
+    throw OptionError("area", "must be [x0, z0, x1, z1] with x0 < x1 and z0 < z1");
   }
-  if (b.size_min_m > b.size_max_m) v.Fail("size_min_m", "must not exceed size_max_m");
-  if (b.height_min_m > b.height_max_m) v.Fail("height_min_m", "must not exceed height_max_m");
+  if (b.size_min_m > b.size_max_m) throw OptionError("size_min_m", "must not exceed size_max_m");
+  if (b.height_min_m > b.height_max_m)
+    throw OptionError("height_min_m", "must not exceed height_max_m");
   if (b.absorbing_fraction + b.specular_fraction > 1.0) {
-    v.Fail("specular_fraction", "absorbing_fraction + specular_fraction must not exceed 1");
+    throw OptionError("specular_fraction",
+                      "absorbing_fraction + specular_fraction must not exceed 1");
   }
 }
 
@@ -436,11 +460,11 @@ void Fields(V& v, LightSpec& l) {
   v.Num("outer_cone_deg", l.outer_cone_deg, {0.0, 90.0});
 }
 
-template <class V>
-void Check(V& v, const LightSpec& l) {
-  if (l.type != "point" && !(l.direction.norm() > 0)) v.Fail("direction", "must not be zero");
+void Check(const LightSpec& l) {
+  if (l.type != "point" && !(l.direction.norm() > 0))
+    throw OptionError("direction", "must not be zero");
   if (l.type == "spot" && !(l.inner_cone_deg < l.outer_cone_deg)) {
-    v.Fail("inner_cone_deg", "must be below outer_cone_deg");
+    throw OptionError("inner_cone_deg", "must be below outer_cone_deg");
   }
 }
 
@@ -450,7 +474,7 @@ template <typename T>
 Block ReadBlock(Reader& r, int index) {
   T block;
   Fields(r, block);
-  Check(r, block);
+  r.Checked([&] { Check(block); });
   r.Finish();
   if (block.name.empty()) block.name = T::kType + std::to_string(index);
   return block;
@@ -536,7 +560,7 @@ SceneSpec ParseSceneSpec(const Json& j, const std::string& source) {
       Reader r((*lights)[i], "lights[" + std::to_string(i) + "]", source, spec.floor_y);
       LightSpec light;
       Fields(r, light);
-      Check(r, light);
+      r.Checked([&] { Check(light); });
       r.Finish();
       if (light.name.empty()) light.name = "light" + std::to_string(i);
       spec.lights.push_back(light);

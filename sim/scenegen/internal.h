@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/types.h"
-#include "sim/scenegen.h"
+#include "sim/scenegen/scenegen.h"
 
 namespace floorbench::sim::scenegen {
 

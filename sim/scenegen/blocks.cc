@@ -8,7 +8,7 @@
 #include <utility>
 #include <variant>
 
-#include "sim/scenegen_internal.h"
+#include "sim/scenegen/internal.h"
 
 namespace floorbench::sim::scenegen {
 namespace {
@@ -33,12 +33,6 @@ Label SurfaceLabel(double y, double floor_y) {
 // A solid object is an obstacle unless it lies wholly below the driving surface.
 Label SolidLabel(double top_y, double floor_y) {
   return top_y < floor_y - kFloorToleranceM ? Label::kDropOff : Label::kObstacle;
-}
-
-Label LabelNamed(const std::string& name) {
-  if (name == "ground") return Label::kGround;
-  if (name == "drop") return Label::kDropOff;
-  return Label::kObstacle;
 }
 
 // An axis-aligned rectangle of the floor (world x, z) at height y.
@@ -354,8 +348,7 @@ class Builder {
     const double w = b.width_m / 2, l = b.length_m, r = b.rise_m;
     MeshBuilder surface(pose, b.look.texture_size_m);
     surface.Quad({-w, 0, 0}, {-w, r, l}, {w, r, l}, {w, 0, 0});
-    NewPart(b, RampBlock::kType, "surface", LabelNamed(b.label), Look(b.look, b)).mesh =
-        surface.Take();
+    NewPart(b, RampBlock::kType, "surface", b.label, Look(b.look, b)).mesh = surface.Take();
     MeshBuilder sides(pose, b.look.texture_size_m);
     sides.Triangle({-w, 0, 0}, {-w, 0, l}, {-w, r, l});
     sides.Triangle({w, 0, 0}, {w, r, l}, {w, 0, l});

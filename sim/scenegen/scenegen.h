@@ -14,6 +14,8 @@
 #include <variant>
 #include <vector>
 
+#include "core/types.h"
+
 namespace floorbench::sim {
 
 // What every block has. `material` is "default", "absorbing" or "specular"; the last two are
@@ -136,7 +138,7 @@ struct RampBlock : BlockBase {
   double width_m = 1.0;
   double length_m = 1.5;
   double rise_m = 0.15;
-  std::string label = "ground";  // of the inclined surface: ground | obstacle | drop
+  Label label = Label::kGround;  // of the inclined surface: ground | obstacle | drop_off
 };
 
 struct CorridorBlock : BlockBase {  // two parallel walls along local +z from position
@@ -235,7 +237,8 @@ SceneSpec ReadSceneSpec(const std::string& path);
 // Every field written explicitly (defaults filled in): parsing it gives the same scene.
 nlohmann::json SpecToJson(const SceneSpec& spec);
 
-// The named presets, in a fixed order, and their specs; InputError for an unknown name.
+// The named presets, in a fixed order, and their specs; OptionError("preset", ...) for an unknown
+// name (the caller names where the name came from).
 std::vector<std::string> PresetNames();
 SceneSpec PresetSpec(const std::string& name);
 
@@ -243,7 +246,7 @@ struct ScenegenOptions {
   int texture_px = 256;     // side of most textures (carpet and checker: half); <= 512
   int png_compression = 9;  // 0..9
   std::size_t max_triangles = 2'000'000;  // a spec beyond this is refused (InputError)
-  void Check() const;
+  void Check() const;                     // throws OptionError naming the field
 };
 
 struct GeneratedScene {

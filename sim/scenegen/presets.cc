@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/types.h"
-#include "sim/scenegen.h"
+#include "sim/scenegen/scenegen.h"
 
 namespace floorbench::sim {
 namespace {
@@ -251,7 +251,7 @@ SceneSpec PresetSpec(const std::string& name) {
   }
   std::string known;
   for (const Preset& p : kPresets) known += (known.empty() ? "" : ", ") + std::string(p.name);
-  throw InputError("--preset: unknown preset '" + name + "' (one of " + known + ")");
+  throw OptionError("preset", "unknown preset '" + name + "' (one of " + known + ")");
 }
 
 }  // namespace floorbench::sim

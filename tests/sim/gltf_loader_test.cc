@@ -1,4 +1,4 @@
-#include "sim/scene.h"
+#include "sim/gltf_loader.h"
 
 #include <gtest/gtest.h>
 
@@ -228,6 +228,15 @@ TEST_F(GltfSceneTest, FloorHeightFromSceneExtras) {
   EXPECT_DOUBLE_EQ(scene.floor_y, 0.5);
   EXPECT_EQ(Labels(scene, 0), std::vector<Label>(2, Label::kGround));
   EXPECT_EQ(Labels(scene, 1), std::vector<Label>(2, Label::kDropOff));
+}
+
+TEST_F(GltfSceneTest, DropOffLabelAndItsLegacyName) {
+  for (const std::string name : {"drop_off", "drop"}) {
+    Gltf gltf;
+    gltf.AddNode({{"mesh", AddLevelQuad(&gltf, 0.0f)}, {"extras", {{"label", name}}}});
+    const Scene scene = LoadGltfScene(gltf.WriteGltf(dir_, "label_" + name));
+    EXPECT_EQ(Labels(scene, 0), std::vector<Label>(2, Label::kDropOff)) << name;
+  }
 }
 
 TEST_F(GltfSceneTest, ExtrasLabelsApplyToSubtrees) {

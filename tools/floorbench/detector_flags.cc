@@ -1,0 +1,78 @@
+#include "tools/floorbench/detector_flags.h"
+
+#include <CLI/CLI.hpp>
+#include <sstream>
+
+namespace floorbench::cli {
+
+std::string NumberText(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+void AddMethodOption(CLI::App* cmd, std::string* method, const std::string& help) {
+  std::vector<std::string> names;
+  std::string list;
+  for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+    names.push_back(d.name);
+    list += (list.empty() ? "" : " | ") + d.name;
+  }
+  cmd->add_option("--method", *method, help.empty() ? list + " (floorbench methods)" : help)
+      ->required()
+      ->check(CLI::IsMember(names));
+}
+
+void AddSetOption(CLI::App* cmd, std::vector<std::string>* set, const std::string& help) {
+  cmd->add_option("--set", *set,
+                  help.empty() ? "Option KEY=VALUE of the method, repeatable (floorbench methods "
+                                 "NAME lists them)"
+                               : help)
+      ->allow_extra_args(false);
+}
+
+void AddThresholdOptions(CLI::App* cmd, ThresholdFlags* flags) {
+  cmd->add_option("--threshold", flags->threshold,
+                  "Band half-width (threshold.constant): m of depth (a1-a3), m of height (plane), "
+                  "px of disparity (vdisp)");
+  cmd->add_option("--threshold-mode", flags->threshold_mode,
+                  "constant | sensor (threshold.mode; default: sensor for plane, constant "
+                  "otherwise)")
+      ->check(CLI::IsMember({"constant", "sensor"}));
+}
+
+std::vector<detectors::Override> FlagOverrides(const ThresholdFlags& threshold,
+                                               const std::vector<std::string>& set) {
+  std::vector<detectors::Override> out;
+  if (!threshold.threshold_mode.empty()) {
+    out.push_back({"threshold.mode", threshold.threshold_mode,
+                   "--threshold-mode " + threshold.threshold_mode});
+  }
+  if (threshold.threshold) {
+    out.push_back({"threshold.constant", *threshold.threshold,
+                   "--threshold " + NumberText(*threshold.threshold)});
+  }
+  for (const detectors::Override& o : detectors::ParseSetFlags(set)) out.push_back(o);
+  return out;
+}
+
+std::vector<detectors::Override> MethodOverrides(const std::vector<std::string>& set,
+                                                 const std::string& method) {
+  std::vector<detectors::Override> out;
+  for (detectors::Override o : detectors::ParseSetFlags(set)) {
+    const std::size_t dot = o.key.find('.');
+    const std::string prefix = dot == std::string::npos ? "" : o.key.substr(0, dot);
+    bool known = false;
+    for (const detectors::DetectorInfo& d : detectors::Detectors()) known |= d.name == prefix;
+    if (!known) {
+      throw InputError(o.source + ": this command runs several methods: prefix the key with one (" +
+                       detectors::DetectorNames() + "), e.g. a2.refit_on_ground=false");
+    }
+    if (prefix != method) continue;
+    o.key = o.key.substr(dot + 1);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+}  // namespace floorbench::cli

@@ -1,0 +1,49 @@
+// floorbench's own detector: the ground's inverse depth is linear in pixel coordinates.
+#include <cstdio>
+
+#include "core/plane_detector.h"
+#include "tools/floorbench/detectors/typed.h"
+
+namespace floorbench::detectors {
+namespace {
+
+DepthMethod<PlaneOptions, PlaneDetectionResult> PlaneMethod() {
+  DepthMethod<PlaneOptions, PlaneDetectionResult> m;
+  m.detect = [](const DepthImage& depth, const CameraIntrinsics& k, const PlaneOptions& o,
+                const Calibration&) { return DetectPlane(depth, k, o); };
+  m.model = [](const PlaneDetectionResult& r, const Calibration&) {
+    return Json{{"model",
+                 {{"formula", "1/z = alpha*u + beta*v + gamma"},
+                  {"alpha", r.plane.alpha},
+                  {"beta", r.plane.beta},
+                  {"gamma", r.plane.gamma},
+                  {"height_m", r.plane.height_m},
+                  {"pitch_deg", r.plane.pitch_deg},
+                  {"roll_deg", r.plane.roll_deg}}},
+                {"fit_rms_px", r.fit_rms},
+                {"inliers", r.inliers}};
+  };
+  m.summary = [](const PlaneDetectionResult& r) {
+    char buf[80];
+    std::snprintf(buf, sizeof buf, "h %.3f m, pitch %.2f, roll %.2f", r.plane.height_m,
+                  r.plane.pitch_deg, r.plane.roll_deg);
+    return std::string(buf);
+  };
+  return m;
+}
+
+DetectorInfo PlaneInfo() {
+  DetectorInfo info;
+  info.name = "plane";
+  info.title = "inverse-depth plane";
+  info.order = 50;
+  info.threshold_unit = "m of height";
+  info.default_grid = "0.005:0.15:0.005";
+  info.fit_rms_unit = "px";
+  return DepthDetector(std::move(info), PlaneOptions{}, PlaneMethod());
+}
+
+const bool kRegistered = Register(PlaneInfo());
+
+}  // namespace
+}  // namespace floorbench::detectors

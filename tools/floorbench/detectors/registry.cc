@@ -1,0 +1,74 @@
+#include "tools/floorbench/detectors/registry.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace floorbench::detectors {
+namespace {
+
+std::vector<DetectorInfo>& Mutable() {
+  static std::vector<DetectorInfo> detectors;
+  return detectors;
+}
+
+}  // namespace
+
+std::string_view InputKindName(InputKind kind) {
+  return kind == InputKind::kDepthFrame ? "depth frame" : "image pair";
+}
+
+bool Register(DetectorInfo info) {
+  std::vector<DetectorInfo>& all = Mutable();
+  for (const DetectorInfo& d : all) {
+    if (d.name == info.name)
+      throw std::logic_error("detector '" + info.name + "' registered twice");
+  }
+  if (!info.default_options || !info.build) {
+    throw std::logic_error("detector '" + info.name + "' without options or factory");
+  }
+  all.push_back(std::move(info));
+  std::stable_sort(all.begin(), all.end(), [](const DetectorInfo& a, const DetectorInfo& b) {
+    return a.order != b.order ? a.order < b.order : a.name < b.name;
+  });
+  return true;
+}
+
+const std::vector<DetectorInfo>& Detectors() { return Mutable(); }
+
+std::string DetectorNames() {
+  std::string names;
+  for (const DetectorInfo& d : Detectors()) names += (names.empty() ? "" : ", ") + d.name;
+  return names;
+}
+
+const DetectorInfo& FindDetector(const std::string& name) {
+  for (const DetectorInfo& d : Detectors()) {
+    if (d.name == name) return d;
+  }
+  throw InputError("unknown method '" + name + "' (one of " + DetectorNames() + ")");
+}
+
+Json LabelCounts(const LabelImage& labels) {
+  Json counts = Json::object();
+  for (Label l : {Label::kInvalid, Label::kGround, Label::kObstacle, Label::kDropOff}) {
+    counts[std::string(LabelName(l))] = cv::countNonZero(labels == ToByte(l));
+  }
+  return counts;
+}
+
+Json Report(const DetectorInfo& info, const Options& options, const Detector& detector,
+            const Detection& detection) {
+  const SegmentationResult& r = detection.result();
+  Json report = detector.Model(detection);
+  report["method"] = info.name;
+  report["options"] = options.ToJson();
+  report["threshold_unit"] = info.threshold_unit;
+  report["status"] = std::string(StatusName(r.status));
+  if (!r.message.empty()) report["message"] = r.message;
+  report["reliable"] = r.reliable;
+  report["milliseconds"] = detection.milliseconds();
+  report["labels"] = LabelCounts(r.labels);
+  return report;
+}
+
+}  // namespace floorbench::detectors

@@ -1,0 +1,211 @@
+#include "tools/floorbench/evaluate_dataset.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "core/depth_io.h"
+#include "core/sequence.h"
+#include "tools/floorbench/frames.h"
+
+namespace floorbench::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using detectors::Calibration;
+using detectors::Detection;
+using detectors::Detector;
+using detectors::DetectorInfo;
+using detectors::Options;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The frames of a dataset folder and, where it has them, their ground-truth labels.
+struct Dataset {
+  std::vector<std::string> depth, labels;  // labels empty: none
+  CameraIntrinsics intrinsics;
+  bool explicit_intrinsics = false;
+  double depth_scale = 1000;
+};
+
+// The depth camera a rendered dataset records in its sequence.json.
+CameraIntrinsics SequenceIntrinsics(const fs::path& file) {
+  return ReadSequence(file.string()).depth_camera;
+}
+
+Dataset OpenDataset(const EvaluationOptions& o) {
+  Dataset d;
+  const fs::path root(o.dataset);
+  if (!fs::is_directory(root)) throw InputError(o.dataset + ": not a folder");
+  const bool rendered = fs::is_directory(root / "depth");
+  const std::string depth_folder = rendered ? (root / "depth").string() : o.dataset;
+  d.depth = ListDepthFrames(depth_folder);
+  if (d.depth.empty()) throw InputError(depth_folder + ": no depth frames (.png/.exr)");
+  d.depth_scale = o.depth_scale.value_or(IsTumFolder(o.dataset) ? 5000.0 : 1000.0);
+  if (!o.intrinsics.empty()) {
+    d.intrinsics = ReadIntrinsics(o.intrinsics);
+    d.explicit_intrinsics = true;
+  } else if (fs::is_regular_file(root / "sequence.json")) {
+    d.intrinsics = SequenceIntrinsics(root / "sequence.json");
+    d.explicit_intrinsics = true;
+  }
+  if (fs::is_directory(root / "labels")) {
+    for (const std::string& frame : d.depth) {
+      const fs::path label = root / "labels" / (fs::path(frame).stem().string() + ".png");
+      if (!fs::is_regular_file(label)) throw InputError(label.string() + ": label image missing");
+      d.labels.push_back(label.string());
+    }
+  }
+  return d;
+}
+
+// The detector's calibration: the given file, else one made on the dataset's ground_only frame.
+std::optional<Calibration> MakeCalibration(const DetectorInfo& info, const Options& options,
+                                           const EvaluationOptions& o, const Dataset& d) {
+  if (!info.calibration) return std::nullopt;
+  if (!o.calibration.empty()) return info.calibration->read(o.calibration);
+  const fs::path ground = fs::path(o.dataset) / "ground_only" / "depth" / "000000.png";
+  if (!fs::is_regular_file(ground)) {
+    throw InputError(o.dataset + ": method " + info.name + " needs a " + info.calibration->what +
+                     ": --reference REF.json or a ground_only/ frame (dataset make renders one)");
+  }
+  CameraIntrinsics k = d.intrinsics;
+  const DepthImage depth = LoadFrame(ground.string(), &k, d.depth_scale, d.explicit_intrinsics);
+  return info.calibration->make(depth, k, options, ground.string());
+}
+
+// One detector per threshold of the grid (constant bands), or the options as they are.
+std::vector<std::unique_ptr<Detector>> BuildDetectors(const DetectorInfo& info,
+                                                      const Options& options,
+                                                      const std::vector<double>& grid,
+                                                      const Calibration* calibration,
+                                                      Json* options_at) {
+  std::vector<std::unique_ptr<Detector>> built;
+  if (grid.empty()) {
+    built.push_back(info.build(options, calibration));
+    options_at->push_back(options.ToJson());
+    return built;
+  }
+  for (double t : grid) {
+    std::unique_ptr<Options> at = options.Clone();
+    if (!at->Set("threshold.mode", "constant", "threshold grid") ||
+        !at->Set("threshold.constant", t, "threshold grid")) {
+      throw InputError("method " + info.name + " has no threshold to sweep");
+    }
+    detectors::ApplyOverrides(info, {}, at.get());
+    built.push_back(info.build(*at, calibration));
+    options_at->push_back(at->ToJson());
+  }
+  return built;
+}
+
+FrameOutcome EvaluateFrame(const Dataset& d, std::size_t i,
+                           const std::vector<std::unique_ptr<Detector>>& detectors) {
+  CameraIntrinsics k = d.intrinsics;
+  const DepthImage depth = LoadFrame(d.depth[i], &k, d.depth_scale, d.explicit_intrinsics);
+  LabelImage truth;
+  if (!d.labels.empty()) {
+    truth = ReadLabels(d.labels[i]);
+    if (truth.size() != depth.size()) throw InputError(d.labels[i] + ": size differs from depth");
+  }
+  FrameOutcome out;
+  for (const std::unique_ptr<Detector>& detector : detectors) {
+    const Detection run = detector->Run(depth, k);
+    const SegmentationResult& r = run.result();
+    // A failed frame has no fit: NaN, so it never ranks as the best fit.
+    out.fit_rms.push_back(r.ok() ? r.fit_rms : kNaN);
+    out.ms.push_back(run.milliseconds());
+    out.reliable.push_back(r.reliable);
+    out.status.push_back(std::string(StatusName(r.status)));
+    if (!truth.empty()) out.scores.push_back(ScoreLabels(LabelsForScoring(r, depth), truth));
+  }
+  return out;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Scores of every frame at every threshold, pooled per threshold.
+std::vector<ThresholdScore> PoolScores(const std::vector<FrameOutcome>& frames,
+                                       const std::vector<double>& grid) {
+  std::vector<ThresholdScore> scores(grid.size());
+  for (std::size_t t = 0; t < grid.size(); ++t) {
+    scores[t].threshold = grid[t];
+    for (const FrameOutcome& f : frames) {
+      const LabelScore& s = f.scores[t];
+      for (int a = 0; a < 4; ++a) {
+        for (int b = 0; b < 4; ++b) scores[t].pooled.confusion[a][b] += s.confusion[a][b];
+      }
+      scores[t].pooled.scored += s.scored;
+      scores[t].frame_accuracy.push_back(s.scored > 0 ? s.Accuracy() : kNaN);
+    }
+  }
+  return scores;
+}
+
+void Summarize(EvaluationSummary* s) {
+  const auto at = static_cast<std::size_t>(s->best);
+  std::vector<double> ms, rms;
+  for (const FrameOutcome& f : s->outcomes) {
+    s->failed_frames += f.status[at] == "ok" ? 0 : 1;
+    ms.push_back(f.ms[at]);
+    if (std::isfinite(f.fit_rms[at])) rms.push_back(f.fit_rms[at]);
+    s->unreliable_frames += f.reliable[at] ? 0 : 1;
+  }
+  s->median_ms = Median(ms);
+  s->median_fit_rms = Median(rms);
+}
+
+}  // namespace
+
+EvaluationSummary EvaluateDataset(const EvaluationOptions& o) {
+  const DetectorInfo& info = detectors::FindDetector(o.method);
+  const std::unique_ptr<Options> options = detectors::ConfiguredOptions(info, o.overrides);
+  const Dataset d = OpenDataset(o);
+  EvaluationSummary s;
+  s.method = info.name;
+  s.dataset = fs::absolute(o.dataset).string();
+  s.threshold_unit = info.threshold_unit;
+  s.frames = d.depth;
+  s.labelled = !d.labels.empty();
+  s.overrides = detectors::OverridesJson(o.overrides);
+  if (!o.thresholds.empty() && !s.labelled) {
+    throw InputError(o.dataset +
+                     ": --thresholds needs ground-truth labels (a labels/ folder); "
+                     "without them eval reports fit statistics at the method's default");
+  }
+  if (!o.thresholds.empty()) s.grid = ParseThresholdGrid(o.thresholds, "--thresholds");
+  if (s.grid.empty() && s.labelled) s.grid = ParseThresholdGrid(info.default_grid, "default grid");
+  const std::optional<Calibration> calibration = MakeCalibration(info, *options, o, d);
+  if (calibration) s.calibration = calibration->report;
+  Json options_at = Json::array();
+  const std::vector<std::unique_ptr<Detector>> built =
+      BuildDetectors(info, *options, s.grid, calibration ? &*calibration : nullptr, &options_at);
+
+  const std::size_t n = d.depth.size();
+  s.outcomes.resize(n);
+  std::atomic<int> done{0};
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+    s.outcomes[i] = EvaluateFrame(d, i, built);
+    if (o.progress) o.progress(++done, static_cast<int>(n));
+  });
+  if (s.labelled) {
+    s.scores = PoolScores(s.outcomes, s.grid);
+    s.roc = SummarizeRoc(s.scores);
+    s.best = std::max(0, s.roc.best);
+  }
+  s.options = options_at[static_cast<std::size_t>(s.best)];
+  Summarize(&s);
+  return s;
+}
+
+}  // namespace floorbench::cli
