@@ -21,3 +21,11 @@ floorbench_add_test(tools cli_inprocess SOURCES cli_inprocess_test.cc
   DEPS floorbench_cli floorbench_core nlohmann_json::nlohmann_json)
 # The detector registry and the options schema.
 floorbench_add_test(tools detectors SOURCES detectors_test.cc DEPS floorbench_detectors)
+# Every registered detector, and one registered only in the test, through segment, eval, sweep.
+floorbench_add_test(tools registry_cli SOURCES registry_cli_test.cc
+  DEPS floorbench_cli SQLite::SQLite3)
+target_compile_definitions(test_tools_registry_cli PRIVATE
+  FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+floorbench_add_test(tools set_cli SOURCES set_cli_test.cc DEPS floorbench_core SQLite::SQLite3)
+target_compile_definitions(test_tools_set_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
+add_dependencies(test_tools_set_cli floorbench)

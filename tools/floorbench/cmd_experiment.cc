@@ -219,6 +219,10 @@ int RunExperiment(const ExperimentArgs& args) {
   if (fs::exists(out) && !fs::is_empty(out) && !fs::is_regular_file(out / "experiment.json")) {
     throw InputError(args.out + ": exists and holds something else (choose a new folder)");
   }
+  // Every override checked before anything is rendered.
+  for (const detectors::DetectorInfo& info : detectors::Detectors()) {
+    detectors::ConfiguredOptions(info, MethodOverrides(args.set, info.name));
+  }
   const fs::path data = args.data.empty() ? out / "data" : fs::path(args.data);
   fs::create_directories(out / "eval");
   WriteTextAtomic(Json{{"experiment", "paper"}, {"complete", false}}.dump(2) + "\n",

@@ -151,6 +151,7 @@ int RunSweep(const SweepArgs& args) {
   }
   const std::string db_path =
       args.db.empty() ? (fs::path(args.spec).replace_extension(".sqlite")).string() : args.db;
+  const std::vector<DetectConfig> configs = DetectConfigs(spec);  // every value checked first
   SweepDatabase db(db_path, spec_json.dump());
   sim::DepthSensorModel sensor = sim::ReadSensorModel(spec.sensor);
   const CameraIntrinsics k = ScaledIntrinsics(KinectV1DepthIntrinsics(), spec.scale);
@@ -177,7 +178,6 @@ int RunSweep(const SweepArgs& args) {
   for (const sim::Scene& s : scenes) casters.push_back(std::make_unique<sim::RayCaster>(s));
   const sim::Scene floor_only = sim::GroundOnlyScene(0.0);
   const sim::RayCaster floor_caster(floor_only);
-  const std::vector<DetectConfig> configs = DetectConfigs(spec);
 
   const std::vector<RenderCell> cells = RenderCells(spec, static_cast<int>(scenes.size()));
   const int detect = static_cast<int>(configs.size());
