@@ -2,8 +2,10 @@
 """Plots a floorbench sweep database: a heatmap over two axes or curves over one, per method.
 
 Usage: /usr/bin/python3 tools/plot_sweep.py DB --x AXIS [--y AXIS] [--metric accuracy] --out PNG
-AXIS is a results column: height_m, pitch_deg, roll_deg, noise_scale, obstacles, threshold.
-Cells are averaged over the frames and over every axis not plotted. Needs python3-matplotlib.
+AXIS is a results column (height_m, pitch_deg, roll_deg, noise_scale, obstacles, threshold) or a
+detector option a sweep varied, METHOD.OPTION as in the spec's axes (plane.sample_stride_px), read
+from the rows' parameters. Cells are averaged over the frames and over every axis not plotted.
+Needs python3-matplotlib.
 """
 import argparse
 import os
@@ -14,11 +16,27 @@ AXES = ["height_m", "pitch_deg", "roll_deg", "noise_scale", "obstacles", "thresh
 METRICS = ["accuracy", "precision", "recall", "f1", "iou", "fit_rms", "ms"]
 
 
+def axis(name):
+    """A results column, or METHOD.OPTION of the parameters column."""
+    if name in AXES or ("." in name and all(c.isalnum() or c in "._" for c in name)):
+        return name
+    raise argparse.ArgumentTypeError("%s: not a column (%s) nor METHOD.OPTION" %
+                                     (name, ", ".join(AXES)))
+
+
+def column(name):
+    """The SQL expression of an axis, and the method it restricts the rows to (or None)."""
+    if name in AXES:
+        return name, None
+    method, option = name.split(".", 1)
+    return "json_extract(parameters, '$.\"%s\"')" % option, method
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("db")
-    parser.add_argument("--x", required=True, choices=AXES)
-    parser.add_argument("--y", choices=AXES)
+    parser.add_argument("--x", required=True, type=axis)
+    parser.add_argument("--y", type=axis)
     parser.add_argument("--metric", default="accuracy", choices=METRICS)
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
@@ -35,10 +53,14 @@ def main():
         return 2
     db = sqlite3.connect(args.db)
     axes = [args.x] + ([args.y] if args.y else [])
-    query = ("SELECT method, %s, AVG(%s) FROM results GROUP BY method, %s ORDER BY method, %s" %
-             (", ".join(axes), args.metric, ", ".join(axes), ", ".join(axes)))
+    columns = [column(a) for a in axes]
+    exprs = ", ".join(c for c, _ in columns)
+    methods_of = sorted({m for _, m in columns if m})
+    where = "WHERE method IN (%s)" % ", ".join("?" * len(methods_of)) if methods_of else ""
+    query = ("SELECT method, %s, AVG(%s) FROM results %s GROUP BY method, %s ORDER BY method, %s" %
+             (exprs, args.metric, where, exprs, exprs))
     try:
-        rows = db.execute(query).fetchall()
+        rows = db.execute(query, methods_of).fetchall()
     except sqlite3.Error as e:
         sys.stderr.write("plot_sweep.py: %s: %s\n" % (args.db, e))
         return 2

@@ -27,5 +27,6 @@ floorbench_add_test(tools registry_cli SOURCES registry_cli_test.cc
 target_compile_definitions(test_tools_registry_cli PRIVATE
   FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 floorbench_add_test(tools set_cli SOURCES set_cli_test.cc DEPS floorbench_core SQLite::SQLite3)
-target_compile_definitions(test_tools_set_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>")
+target_compile_definitions(test_tools_set_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
+  FLOORBENCH_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 add_dependencies(test_tools_set_cli floorbench)

@@ -131,6 +131,13 @@ TEST_F(SetCliTest, SweepAxisOverADetectorOptionRecordsItInEveryRow) {
   const auto fits =
       Query(Path("stride.sqlite"), "SELECT status FROM results WHERE method = 'plane'");
   for (const auto& r : fits) EXPECT_EQ(r[0], "ok");
+  // The plot script reads option axes from the parameters column.
+  const test::Outcome plot = test::RunCommand(
+      "/usr/bin/python3 " + std::string(FLOORBENCH_TOOLS_DIR) + "/plot_sweep.py",
+      Path("stride.sqlite") + " --x plane.sample_stride_px --out " + Path("stride.png"),
+      dir_.string());
+  EXPECT_EQ(plot.code, 0) << plot.err;
+  EXPECT_GT(fs::file_size(Path("stride.png")), 1000u);
   // Bad axis values fail before anything is rendered or stored.
   const std::string bad = WriteText("bad.json", R"({"frames": 1, "scale": 0.25,
       "axes": {"method": ["plane"], "plane.sample_stride_px": [4, 0]}})");
