@@ -6,16 +6,6 @@
 
 namespace floorbench {
 
-ThresholdMode ParseThresholdMode(const std::string& name) {
-  if (name == "constant") return ThresholdMode::kConstant;
-  if (name == "sensor") return ThresholdMode::kSensorAware;
-  throw OptionError("mode", "unknown threshold mode '" + name + "' (use constant or sensor)");
-}
-
-std::string ThresholdModeName(ThresholdMode mode) {
-  return mode == ThresholdMode::kConstant ? "constant" : "sensor";
-}
-
 void ThresholdOptions::Check() const {
   CheckFields(*this);
   if (mode == ThresholdMode::kSensorAware && floor_m == 0 && steps == 0) {

@@ -13,9 +13,6 @@ enum class ThresholdMode {
   kSensorAware,  // grows with the Kinect's depth quantization step z^2 / (8 f b)
 };
 
-ThresholdMode ParseThresholdMode(const std::string& name);  // "constant" | "sensor"
-std::string ThresholdModeName(ThresholdMode mode);
-
 struct ThresholdOptions {
   ThresholdMode mode = ThresholdMode::kConstant;
   // Constant band in the method's unit: metres of depth (A1, A2, A3), metres of height above the

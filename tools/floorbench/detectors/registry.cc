@@ -49,11 +49,25 @@ const DetectorInfo& FindDetector(const std::string& name) {
 }
 
 Json LabelCounts(const LabelImage& labels) {
-  Json counts = Json::object();
-  for (Label l : {Label::kInvalid, Label::kGround, Label::kObstacle, Label::kDropOff}) {
-    counts[std::string(LabelName(l))] = cv::countNonZero(labels == ToByte(l));
+  // One branch-free pass (it vectorises): a report is made for every frame segment writes.
+  long long ground = 0, obstacle = 0, drop_off = 0;
+  for (int r = 0; r < labels.rows; ++r) {
+    const std::uint8_t* __restrict row = labels.ptr<std::uint8_t>(r);
+    int g = 0, o = 0, d = 0;
+    for (int c = 0; c < labels.cols; ++c) {
+      g += row[c] == ToByte(Label::kGround);
+      o += row[c] == ToByte(Label::kObstacle);
+      d += row[c] == ToByte(Label::kDropOff);
+    }
+    ground += g;
+    obstacle += o;
+    drop_off += d;
   }
-  return counts;
+  const long long invalid = static_cast<long long>(labels.total()) - ground - obstacle - drop_off;
+  return {{std::string(LabelName(Label::kInvalid)), invalid},
+          {std::string(LabelName(Label::kGround)), ground},
+          {std::string(LabelName(Label::kObstacle)), obstacle},
+          {std::string(LabelName(Label::kDropOff)), drop_off}};
 }
 
 Json Report(const DetectorInfo& info, const Options& options, const Detector& detector,
