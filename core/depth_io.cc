@@ -22,11 +22,13 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::string TempPathFor(const std::string& path) {
-  const fs::path p(path);
-  const std::string name =
-      "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string();
-  return (p.parent_path() / name).string();
+// (content, path) pairs through WriteFilesAtomic, each written by write(content, temp).
+template <typename Content, typename Write>
+void WriteEachAtomic(const std::vector<std::pair<Content, std::string>>& outputs, Write write) {
+  std::vector<std::string> paths;
+  for (const auto& output : outputs) paths.push_back(output.second);
+  WriteFilesAtomic(
+      paths, [&](std::size_t i, const std::string& temp) { return write(outputs[i].first, temp); });
 }
 
 cv::Mat ReadRaw(const std::string& path) {
@@ -131,55 +133,77 @@ void WriteDepthPng(const DepthImage& depth, const std::string& path, double dept
   WriteImageAtomic(out, path);
 }
 
+std::string TemporaryPathFor(const std::string& path) {
+  const fs::path p(path);
+  const std::string name =
+      "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string();
+  return (p.parent_path() / name).string();
+}
+
+void WriteFilesAtomic(const std::vector<std::string>& paths,
+                      const std::function<bool(std::size_t, const std::string&)>& write) {
+  std::vector<std::string> temps;
+  auto remove_temps = [&] {
+    std::error_code ec;
+    for (const std::string& tmp : temps) fs::remove(tmp, ec);
+  };
+  auto fail = [&](const std::string& path, const std::string& reason) {
+    remove_temps();
+    throw InputError(path + ": cannot be written" + (reason.empty() ? "" : " (" + reason + ")"));
+  };
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const std::string& path = paths[i];
+    const fs::path parent = fs::path(path).parent_path();
+    std::error_code ec;
+    if (!parent.empty() && !fs::is_directory(parent, ec)) fail(path, "no such folder");
+    if (fs::is_directory(path, ec)) fail(path, "is a folder");
+    temps.push_back(TemporaryPathFor(path));
+    bool written = false;
+    try {
+      written = write(i, temps.back());
+    } catch (...) {
+      remove_temps();
+      throw;
+    }
+    if (!written) fail(path, "");
+  }
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    std::error_code ec;
+    fs::rename(temps[i], paths[i], ec);
+    if (ec) fail(paths[i], ec.message());
+  }
+}
+
+void WriteFileAtomic(const std::string& path,
+                     const std::function<bool(const std::string&)>& write) {
+  WriteFilesAtomic({path}, [&](std::size_t, const std::string& temp) { return write(temp); });
+}
+
 void WriteImageAtomic(const cv::Mat& image, const std::string& path) {
   WriteImagesAtomic({{image, path}});
 }
 
 void WriteImagesAtomic(const std::vector<std::pair<cv::Mat, std::string>>& images) {
-  std::vector<std::string> temps;
-  auto fail = [&](const std::string& path) {
-    std::error_code ec;
-    for (const std::string& tmp : temps) fs::remove(tmp, ec);
-    throw InputError(path + ": cannot be written");
-  };
-  for (const auto& [image, path] : images) {
-    const fs::path parent = fs::path(path).parent_path();
-    if (!parent.empty() && !fs::is_directory(parent)) fail(path + " (no such folder)");
-    temps.push_back(TempPathFor(path));
-    bool ok = false;
+  WriteEachAtomic(images, [](const cv::Mat& image, const std::string& temp) {
     try {
-      ok = cv::imwrite(temps.back(), image);
+      return cv::imwrite(temp, image);
     } catch (const cv::Exception&) {
-      ok = false;
+      return false;
     }
-    if (!ok) fail(path);
-  }
-  for (size_t i = 0; i < images.size(); ++i) {
-    std::error_code ec;
-    fs::rename(temps[i], images[i].second, ec);
-    if (ec) fail(images[i].second);
-  }
+  });
 }
 
-std::string TemporaryPathFor(const std::string& path) { return TempPathFor(path); }
+void WriteTextAtomic(const std::string& bytes, const std::string& path) {
+  WriteTextsAtomic({{bytes, path}});
+}
 
-void WriteTextAtomic(const std::string& text, const std::string& path) {
-  const std::string tmp = TempPathFor(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(path + ": cannot be written");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path + ": cannot be written (" + ec.message() + ")");
-  }
+void WriteTextsAtomic(const std::vector<std::pair<std::string, std::string>>& files) {
+  WriteEachAtomic(files, [](const std::string& bytes, const std::string& temp) {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    return static_cast<bool>(out);
+  });
 }
 
 bool IsTumFolder(const std::string& folder) {

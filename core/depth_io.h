@@ -1,6 +1,8 @@
 // Reading depth frames and writing images without leaving half-written files.
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <string>
 #include <utility>
@@ -35,14 +37,25 @@ int CountValid(const DepthImage& depth);
 // Writes depth as 16-bit PNG millimetres (0 = invalid), rounding; values beyond 65.535 m become 0.
 void WriteDepthPng(const DepthImage& depth, const std::string& path, double depth_scale = 1000.0);
 
-// Writes any image cv::imwrite can encode, to a temporary file in the same folder, then renames it,
-// so a reader never sees a partial file. Throws InputError when it cannot.
+// Outputs appear whole or not at all; this is the one primitive every writer uses. write(i, temp)
+// writes output i to `temp`, a hidden name beside paths[i] with its extension (writers that pick a
+// format by the extension see the target's), and returns false (or throws InputError) when it
+// cannot. Only when every output is written are they renamed into place, so a reader never sees a
+// partial file, and an output that cannot be written leaves none of them (and no temporary file).
+// Throws InputError "PATH: cannot be written" with the reason (no such folder, is a folder, ...).
+void WriteFilesAtomic(const std::vector<std::string>& paths,
+                      const std::function<bool(std::size_t i, const std::string& temp)>& write);
+// One output.
+void WriteFileAtomic(const std::string& path,
+                     const std::function<bool(const std::string& temp)>& write);
+
+// Any image cv::imwrite can encode, and several that belong together (labels and overlay).
 void WriteImageAtomic(const cv::Mat& image, const std::string& path);
-// Several images that belong together (labels and overlay): all are written to temporary files
-// first and renamed only when every one was written, so a failure leaves none of them.
 void WriteImagesAtomic(const std::vector<std::pair<cv::Mat, std::string>>& images);
-// Same for text.
-void WriteTextAtomic(const std::string& text, const std::string& path);
+// Bytes (text, a .glb), and several files that belong together (a scene and its spec): pairs are
+// (bytes, path).
+void WriteTextAtomic(const std::string& bytes, const std::string& path);
+void WriteTextsAtomic(const std::vector<std::pair<std::string, std::string>>& files);
 // A hidden temporary name beside `path` with its extension (writers pick formats by it).
 std::string TemporaryPathFor(const std::string& path);
 

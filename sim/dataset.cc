@@ -10,6 +10,7 @@
 #include "core/depth_io.h"
 #include "core/plane_detector.h"
 #include "core/sequence.h"
+#include "sim/json_fields.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_camera.h"
 
@@ -22,11 +23,6 @@ std::string FrameName(int i, const char* extension) {
   char name[32];
   std::snprintf(name, sizeof name, "%06d.%s", i, extension);
   return name;
-}
-
-Json IntrinsicsJson(const CameraIntrinsics& k) {
-  return {{"fx", k.fx}, {"fy", k.fy},       {"cx", k.cx},
-          {"cy", k.cy}, {"width", k.width}, {"height", k.height}};
 }
 
 Json SensorJson(const DepthSensorModel& m) {
@@ -90,15 +86,13 @@ Json FrameJson(int i, int shot, const FramePose& f, const Shot& s, const RenderJ
   return frame;
 }
 
-// Colour frame i; a shot's first frame fixes its automatic exposure for the rest of the shot.
+// Colour frame i; a shot's first lit frame fixes its automatic exposure for the rest of the shot.
 void WriteRgbFrame(const RayCaster& caster, const Shot& s, const RenderJob& job, const FramePose& f,
                    int i, const std::string& path, double* exposure) {
   const RgbCamera& camera = s.rig.rgb;
   const Eigen::Isometry3d world_from_rgb = f.camera.WorldFromCamera() * camera.DepthFromRgb();
   const cv::Mat3f radiance = RenderRadiance(caster, camera, world_from_rgb, s.scene->lights);
-  if (*exposure == 0) *exposure = camera.exposure > 0 ? camera.exposure : AutoExposure(radiance);
-  // A frame that shows nothing lit fixes nothing: the next lit one sets the exposure.
-  const double used = *exposure > 0 ? *exposure : 1.0;
+  const double used = FrameExposure(camera, radiance, exposure);
   WriteImageAtomic(
       ExposeRgb(radiance, used, camera.noise_sigma, (job.seed * 1000003u + i) ^ 0x5bd1e995u), path);
 }

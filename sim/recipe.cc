@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/types.h"
@@ -15,16 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
-
-Json ReadJsonFile(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw InputError(path + ": no such recipe file");
-  std::ifstream in(path);
-  try {
-    return Json::parse(in);
-  } catch (const Json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-}
 
 bool Flag(const Json& j, const char* key, bool fallback, const std::string& where) {
   if (!j.contains(key)) return fallback;
@@ -89,7 +78,7 @@ int RecipeFrames(const Recipe& recipe, int max_frames) {
 }
 
 Recipe ReadRecipe(const std::string& path) {
-  const Json j = ReadJsonFile(path);
+  const Json j = ReadJsonFile(path, "no such recipe file");
   if (!j.is_object()) throw InputError(path + ": a recipe is a JSON object");
   JsonOnlyKeys(j, {"name", "description", "sensor", "seed", "ground_only", "rgb", "shots"}, path);
   Recipe r;

@@ -19,14 +19,6 @@ namespace {
 using Json = nlohmann::json;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-double Number(const Json& j, const char* key, double fallback, const std::string& source) {
-  if (!j.contains(key)) return fallback;
-  if (!j[key].is_number() || !std::isfinite(j[key].get<double>())) {
-    throw InputError(source + ": '" + key + "' must be a finite number");
-  }
-  return j[key].get<double>();
-}
-
 Eigen::Vector3d Vector(const Json& j, const char* key, const Eigen::Vector3d& fallback,
                        const std::string& source) {
   if (!j.contains(key)) return fallback;
@@ -93,12 +85,12 @@ RgbCamera ReadRgbCamera(const Json& j, const std::string& source) {
                source);
   RgbCamera c;
   CameraIntrinsics& k = c.intrinsics;
-  k.fx = Number(j, "fx", k.fx, source);
-  k.fy = Number(j, "fy", k.fy, source);
-  k.cx = Number(j, "cx", k.cx, source);
-  k.cy = Number(j, "cy", k.cy, source);
-  const double width = Number(j, "width", k.width, source);
-  const double height = Number(j, "height", k.height, source);
+  k.fx = JsonNumber(j, "fx", k.fx, source);
+  k.fy = JsonNumber(j, "fy", k.fy, source);
+  k.cx = JsonNumber(j, "cx", k.cx, source);
+  k.cy = JsonNumber(j, "cy", k.cy, source);
+  const double width = JsonNumber(j, "width", k.width, source);
+  const double height = JsonNumber(j, "height", k.height, source);
   if (width != std::floor(width) || height != std::floor(height) || width < 1 || height < 1 ||
       width > 16384 || height > 16384) {
     throw InputError(source + ": width and height must be whole numbers in 1..16384");
@@ -110,39 +102,34 @@ RgbCamera ReadRgbCamera(const Json& j, const std::string& source) {
   if (!j.contains("cy")) k.cy = (k.height - 1) / 2.0;
   c.offset_in_depth_m = Vector(j, "offset_m", c.offset_in_depth_m, source);
   c.rotation_deg = Vector(j, "rotation_deg", c.rotation_deg, source);
-  c.ambient_lux = Number(j, "ambient_lux", c.ambient_lux, source);
+  c.ambient_lux = JsonNumber(j, "ambient_lux", c.ambient_lux, source);
   if (j.contains("shadows")) {
     if (!j["shadows"].is_boolean()) throw InputError(source + ": 'shadows' must be true or false");
     c.shadows = j["shadows"].get<bool>();
   }
-  const double supersample = Number(j, "supersample", c.supersample, source);
+  const double supersample = JsonNumber(j, "supersample", c.supersample, source);
   if (supersample != std::floor(supersample) || supersample < 1 || supersample > 8) {
     throw InputError(source + ": 'supersample' must be a whole number in 1..8");
   }
   c.supersample = static_cast<int>(supersample);
-  c.exposure = Number(j, "exposure", c.exposure, source);
-  c.noise_sigma = Number(j, "noise_sigma", c.noise_sigma, source);
+  c.exposure = JsonNumber(j, "exposure", c.exposure, source);
+  c.noise_sigma = JsonNumber(j, "noise_sigma", c.noise_sigma, source);
   CheckAt(c, source);
   return c;
 }
 
 Json RgbCameraJson(const RgbCamera& c) {
-  const CameraIntrinsics& k = c.intrinsics;
   const Eigen::Vector3d& t = c.offset_in_depth_m;
   const Eigen::Vector3d& r = c.rotation_deg;
-  return {{"fx", k.fx},
-          {"fy", k.fy},
-          {"cx", k.cx},
-          {"cy", k.cy},
-          {"width", k.width},
-          {"height", k.height},
-          {"offset_m", {t.x(), t.y(), t.z()}},
-          {"rotation_deg", {r.x(), r.y(), r.z()}},
-          {"ambient_lux", c.ambient_lux},
-          {"shadows", c.shadows},
-          {"supersample", c.supersample},
-          {"exposure", c.exposure},
-          {"noise_sigma", c.noise_sigma}};
+  Json j = IntrinsicsJson(c.intrinsics);
+  j.update({{"offset_m", {t.x(), t.y(), t.z()}},
+            {"rotation_deg", {r.x(), r.y(), r.z()}},
+            {"ambient_lux", c.ambient_lux},
+            {"shadows", c.shadows},
+            {"supersample", c.supersample},
+            {"exposure", c.exposure},
+            {"noise_sigma", c.noise_sigma}});
+  return j;
 }
 
 cv::Mat3f RenderRadiance(const RayCaster& caster, const RgbCamera& camera,
@@ -176,6 +163,13 @@ double AutoExposure(const cv::Mat3f& radiance) {
   std::nth_element(luminance.begin(), luminance.begin() + k, luminance.end());
   const double bright = luminance[static_cast<std::size_t>(k)];
   return bright > 0 && std::isfinite(bright) ? 0.9 / bright : 0.0;
+}
+
+double FrameExposure(const RgbCamera& camera, const cv::Mat3f& radiance, double* fixed) {
+  double alone = 0;
+  double& exposure = fixed != nullptr ? *fixed : alone;
+  if (exposure == 0) exposure = camera.exposure > 0 ? camera.exposure : AutoExposure(radiance);
+  return exposure > 0 ? exposure : 1.0;  // nothing lit yet: no exposure can be read off
 }
 
 cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sigma,

@@ -51,6 +51,13 @@ cv::Mat3f RenderRadiance(const RayCaster& caster, const RgbCamera& camera,
 // be read off such a frame.
 double AutoExposure(const cv::Mat3f& radiance);
 
+// The exposure a frame is written with: the camera's own when it has one (> 0), else the one the
+// first frame that shows something lit gives (AutoExposure), kept for the frames after it.
+// `*fixed` carries it from frame to frame: start it at 0; it stays 0 while no frame was lit (what a
+// dataset records as exposure_used), and such a frame is written with exposure 1. Without `fixed`,
+// the frame alone (preview).
+double FrameExposure(const RgbCamera& camera, const cv::Mat3f& radiance, double* fixed = nullptr);
+
 // What the camera writes: exposure, sRGB encoding, Gaussian noise, 8-bit; BGR for OpenCV. Same
 // seed, same image.
 cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sigma,

@@ -1,8 +1,6 @@
 #include "sim/trajectory.h"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
@@ -15,24 +13,6 @@ namespace {
 
 using Json = nlohmann::json;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
-Json ReadJson(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
-  std::ifstream in(path);
-  try {
-    return Json::parse(in);
-  } catch (const Json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-}
-
-double Number(const Json& j, const char* key, double fallback, const std::string& path) {
-  if (!j.contains(key)) return fallback;
-  if (!j[key].is_number()) throw InputError(path + ": '" + key + "' must be a number");
-  const double value = j[key].get<double>();
-  if (!std::isfinite(value)) throw InputError(path + ": '" + key + "' must be finite");
-  return value;
-}
 
 }  // namespace
 
@@ -49,17 +29,17 @@ void Rig::Check() const {
 }
 
 Rig ReadRig(const std::string& path, bool check) {
-  return RigFromJson(ReadJson(path), path, check);
+  return RigFromJson(ReadJsonFile(path), path, check);
 }
 
 Rig RigFromJson(const Json& j, const std::string& path, bool check) {
   if (!j.is_object()) throw InputError(path + ": a rig is a JSON object");
   JsonOnlyKeys(j, {"height_m", "pitch_deg", "roll_deg", "yaw_offset_deg", "rgb_camera"}, path);
   Rig rig;
-  rig.height_m = Number(j, "height_m", rig.height_m, path);
-  rig.pitch_deg = Number(j, "pitch_deg", rig.pitch_deg, path);
-  rig.roll_deg = Number(j, "roll_deg", rig.roll_deg, path);
-  rig.yaw_offset_deg = Number(j, "yaw_offset_deg", rig.yaw_offset_deg, path);
+  rig.height_m = JsonNumber(j, "height_m", rig.height_m, path);
+  rig.pitch_deg = JsonNumber(j, "pitch_deg", rig.pitch_deg, path);
+  rig.roll_deg = JsonNumber(j, "roll_deg", rig.roll_deg, path);
+  rig.yaw_offset_deg = JsonNumber(j, "yaw_offset_deg", rig.yaw_offset_deg, path);
   if (j.contains("rgb_camera")) rig.rgb = ReadRgbCamera(j["rgb_camera"], path + ": rgb_camera");
   if (check) CheckAt(rig, path);
   return rig;
@@ -92,7 +72,7 @@ std::vector<RobotPose> DriveWaypoints(const std::vector<Eigen::Vector2d>& waypoi
 }
 
 Trajectory ReadTrajectory(const std::string& path) {
-  return TrajectoryFromJson(ReadJson(path), path);
+  return TrajectoryFromJson(ReadJsonFile(path), path);
 }
 
 Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
@@ -114,8 +94,8 @@ Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
     for (const Json& p : j["poses"]) {
       if (!p.is_object()) throw InputError(path + ": each pose is an object {x, z, yaw}");
       JsonOnlyKeys(p, {"x", "z", "yaw"}, path + ": pose");
-      t.robot.push_back(
-          {Number(p, "x", 0, path), Number(p, "z", 0, path), Number(p, "yaw", 0, path)});
+      t.robot.push_back({JsonNumber(p, "x", 0, path), JsonNumber(p, "z", 0, path),
+                         JsonNumber(p, "yaw", 0, path)});
     }
   } else if (type == "waypoints") {
     std::vector<Eigen::Vector2d> points;
@@ -129,8 +109,8 @@ Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
       }
     }
     if (points.size() < 2) throw InputError(path + ": a drive needs at least two waypoints");
-    const double speed = Number(j, "speed_mps", 0.5, path);
-    t.fps = Number(j, "fps", 30, path);
+    const double speed = JsonNumber(j, "speed_mps", 0.5, path);
+    t.fps = JsonNumber(j, "fps", 30, path);
     if (!(speed > 0) || !(t.fps > 0)) throw InputError(path + ": speed_mps and fps must be > 0");
     // Poses are made up front: bound them before allocating (the frame limit is 100000).
     double length = 0;
@@ -150,12 +130,12 @@ Trajectory TrajectoryFromJson(const Json& j, const std::string& path) {
                   "roll_walk_deg", "max_walk_deg", "seed"},
                  path + ": disturbance");
     Disturbance& s = t.disturbance;
-    s.pitch_amplitude_deg = Number(d, "pitch_amplitude_deg", 0, path);
-    s.roll_amplitude_deg = Number(d, "roll_amplitude_deg", 0, path);
-    s.frequency_hz = Number(d, "frequency_hz", 0, path);
-    s.pitch_walk_deg = Number(d, "pitch_walk_deg", 0, path);
-    s.roll_walk_deg = Number(d, "roll_walk_deg", 0, path);
-    s.max_walk_deg = Number(d, "max_walk_deg", 30, path);
+    s.pitch_amplitude_deg = JsonNumber(d, "pitch_amplitude_deg", 0, path);
+    s.roll_amplitude_deg = JsonNumber(d, "roll_amplitude_deg", 0, path);
+    s.frequency_hz = JsonNumber(d, "frequency_hz", 0, path);
+    s.pitch_walk_deg = JsonNumber(d, "pitch_walk_deg", 0, path);
+    s.roll_walk_deg = JsonNumber(d, "roll_walk_deg", 0, path);
+    s.max_walk_deg = JsonNumber(d, "max_walk_deg", 30, path);
     s.seed = static_cast<std::uint32_t>(
         JsonWholeNumber(d, "seed", 1, 0, 1 << 30, path + ": disturbance"));
     if (s.pitch_walk_deg < 0 || s.roll_walk_deg < 0 || s.max_walk_deg < 0) {

@@ -4,15 +4,12 @@
 
 #include <Eigen/Geometry>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <system_error>
 
 #include "core/depth_io.h"
 #include "sim/scenegen/internal.h"
@@ -282,34 +279,8 @@ std::string GenerateGlb(const SceneSpec& spec, std::uint32_t seed) {
   return GenerateScene(spec, seed).glb;
 }
 
-void WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files) {
-  namespace fs = std::filesystem;
-  std::vector<std::string> temps;
-  auto fail = [&](const std::string& path, const std::string& problem) {
-    std::error_code ec;
-    for (const std::string& tmp : temps) fs::remove(tmp, ec);
-    throw InputError(path + ": " + problem);
-  };
-  for (const auto& [bytes, path] : files) {
-    const fs::path parent = fs::path(path).parent_path();
-    std::error_code ec;
-    if (!parent.empty() && !fs::is_directory(parent, ec)) fail(path, "no such folder");
-    if (fs::is_directory(path, ec)) fail(path, "is a folder");
-    temps.push_back(TemporaryPathFor(path));
-    std::ofstream out(temps.back(), std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) fail(path, "cannot be written");
-  }
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    std::error_code ec;
-    fs::rename(temps[i], files[i].second, ec);
-    if (ec) fail(files[i].second, "cannot be written (" + ec.message() + ")");
-  }
-}
-
 void WriteGlbAtomic(const std::string& bytes, const std::string& path) {
-  WriteFilesAtomic({{bytes, path}});
+  WriteTextAtomic(bytes, path);
 }
 
 }  // namespace floorbench::sim

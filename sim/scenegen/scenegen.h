@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
-#include <utility>
 #include <variant>
 #include <vector>
 
@@ -263,11 +262,9 @@ GeneratedScene GenerateScene(const SceneSpec& spec, std::uint32_t seed,
                              const ScenegenOptions& options = {});
 std::string GenerateGlb(const SceneSpec& spec, std::uint32_t seed);
 
-// Writes bytes to a temporary file beside `path` and renames it into place, so `path` never
-// holds a partial file. InputError when it cannot.
+// Writes the scene's bytes with WriteTextAtomic (core/depth_io.h): to a temporary file beside
+// `path`, renamed into place, so `path` never holds a partial file. InputError when it cannot. A
+// scene and its spec together: WriteTextsAtomic.
 void WriteGlbAtomic(const std::string& bytes, const std::string& path);
-// Several files that belong together (a scene and its spec): all are written to temporary files
-// first and renamed only when every one was written. Pairs are (bytes, path).
-void WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files);
 
 }  // namespace floorbench::sim

@@ -8,12 +8,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "tests/testing/option_error.h"
 #include "tests/testing/temp_dir_test.h"
 
 namespace floorbench {
@@ -199,15 +201,10 @@ TEST(Intrinsics, ScaledIntrinsicsKeepThePixelGridsEdges) {
 
 TEST(Intrinsics, CheckNamesTheKey) {
   auto key_of_error = [](const CameraIntrinsics& k, bool require_size = true) {
-    try {
-      k.Check(require_size);
-    } catch (const OptionError& e) {
-      return e.key();
-    }
-    return std::string("none");
+    return test::OptionErrorKey([&] { k.Check(require_size); });
   };
   CameraIntrinsics k;
-  EXPECT_EQ(key_of_error(k), "none");
+  EXPECT_EQ(key_of_error(k), "");
   k.fy = 0;
   EXPECT_EQ(key_of_error(k), "fy");
   k = {};
@@ -216,7 +213,7 @@ TEST(Intrinsics, CheckNamesTheKey) {
   k = {};
   k.width = k.height = 0;
   EXPECT_EQ(key_of_error(k), "width");
-  EXPECT_EQ(key_of_error(k, /*require_size=*/false), "none");
+  EXPECT_EQ(key_of_error(k, /*require_size=*/false), "");
   k.width = 640;
   EXPECT_EQ(key_of_error(k, /*require_size=*/false), "height");
 }
@@ -307,6 +304,52 @@ TEST_F(DepthIo, WriteTextAtomicLeavesOnlyTheTarget) {
   std::getline(in, line);
   EXPECT_EQ(line, "hello");
   ExpectInputError([&] { WriteTextAtomic("x", Path("missing/a.txt")); }, Path("missing/a.txt"));
+}
+
+// The one primitive under every atomic writer: a group appears whole or not at all.
+TEST_F(DepthIo, WriteFilesAtomicRenamesOnlyWhenEveryOutputWasWritten) {
+  std::vector<std::string> temps;
+  WriteFilesAtomic({Path("a.txt"), Path("b.png")}, [&](std::size_t i, const std::string& temp) {
+    temps.push_back(temp);
+    std::ofstream(temp) << i;
+    return true;
+  });
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"a.txt", "b.png"}));
+  ASSERT_EQ(temps.size(), 2u);
+  EXPECT_EQ(fs::path(temps[0]).parent_path(), dir_);
+  EXPECT_EQ(fs::path(temps[1]).extension(), ".png");  // writers pick formats by it
+  EXPECT_TRUE(fs::path(temps[1]).filename().string().starts_with("."));
+
+  // Refused, failed or throwing: nothing of the group is renamed, no temporary file stays.
+  auto group = [&](const std::string& second, bool ok) {
+    WriteFilesAtomic({Path("c.txt"), Path(second)}, [ok](std::size_t i, const std::string& temp) {
+      std::ofstream(temp) << "new";
+      return i == 0 || ok;
+    });
+  };
+  ExpectInputError([&] { group("d.txt", false); }, Path("d.txt"));
+  ExpectInputError([&] { group("nowhere/d.txt", true); }, "no such folder");
+  fs::create_directory(Path("folder"));
+  ExpectInputError([&] { group("folder", true); }, "is a folder");
+  EXPECT_THROW(WriteFileAtomic(Path("c.txt"),
+                               [](const std::string& temp) -> bool {
+                                 std::ofstream(temp) << "half";
+                                 throw InputError("c.txt: the writer gave up");
+                               }),
+               InputError);
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"a.txt", "b.png", "folder"}));
+}
+
+TEST_F(DepthIo, WriteTextsAtomicWritesTheBytesOfAGroupOrNone) {
+  const std::string bytes("glTF\0\x01\xff", 7);  // binary, with a NUL
+  WriteTextsAtomic({{"{}\n", Path("spec.json")}, {bytes, Path("scene.glb")}});
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"scene.glb", "spec.json"}));
+  std::ifstream in(Path("scene.glb"), std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()),
+            bytes);
+  const std::string nowhere = Path("nope/x.glb");
+  ExpectInputError([&] { WriteTextsAtomic({{"{}", Path("b.json")}, {bytes, nowhere}}); }, nowhere);
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"scene.glb", "spec.json"}));
 }
 
 TEST_F(DepthIo, WriteDepthPngRoundTrips) {

@@ -21,10 +21,7 @@ const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 using test::Box;
 using test::Quad;
 
-Mesh Floor(float half = 60.f) {
-  return Quad({-half, 0, -half}, {half, 0, -half}, {half, 0, half}, {-half, 0, half},
-              Label::kGround);
-}
+Mesh Floor() { return test::Floor(60.f); }
 
 TEST(RayCaster, FloorDepthMatchesTheClosedForm) {
   Scene scene;

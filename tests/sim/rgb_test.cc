@@ -24,8 +24,7 @@ const CameraIntrinsics kK = KinectV1RgbIntrinsics();
 constexpr double kPi = std::numbers::pi;
 
 Mesh Floor(float half = 30.f) {
-  Mesh floor =
-      Quad({-half, 0, -half}, {half, 0, -half}, {half, 0, half}, {-half, 0, half}, Label::kGround);
+  Mesh floor = test::Floor(half);
   floor.uvs = {{-half, -half}, {half, -half}, {half, half}, {-half, half}};  // 1 m per repeat
   floor.material = 0;
   return floor;
@@ -251,6 +250,27 @@ TEST(RgbCamera, AutoExposurePutsTheBrightEndAtNinetyPercent) {
   cv::Mat3f blinding(10, 10, cv::Vec3f(0, 0, 0));
   blinding(0, 0) = cv::Vec3f(std::numeric_limits<float>::infinity(), 0, 0);
   EXPECT_EQ(AutoExposure(blinding), 0.0);  // an infinite light is no bright end
+}
+
+// A shot's exposure: the camera's own, else the first lit frame's, kept; dark frames get 1.
+TEST(RgbCamera, FrameExposureIsFixedByTheFirstLitFrame) {
+  const cv::Mat3f dark(8, 8, cv::Vec3f(0, 0, 0)), lit(8, 8, cv::Vec3f(0.5f, 0.5f, 0.5f));
+  const cv::Mat3f brighter(8, 8, cv::Vec3f(2, 2, 2));
+  const RgbCamera automatic;
+  double fixed = 0;
+  EXPECT_EQ(FrameExposure(automatic, dark, &fixed), 1.0);
+  EXPECT_EQ(fixed, 0.0);  // nothing lit fixes nothing
+  EXPECT_DOUBLE_EQ(FrameExposure(automatic, lit, &fixed), AutoExposure(lit));
+  EXPECT_DOUBLE_EQ(FrameExposure(automatic, brighter, &fixed), AutoExposure(lit));  // kept
+  EXPECT_DOUBLE_EQ(fixed, AutoExposure(lit));
+  EXPECT_DOUBLE_EQ(FrameExposure(automatic, brighter), AutoExposure(brighter));  // a frame alone
+  EXPECT_EQ(FrameExposure(automatic, dark), 1.0);
+  RgbCamera manual;
+  manual.exposure = 0.25;
+  fixed = 0;
+  EXPECT_EQ(FrameExposure(manual, dark, &fixed), 0.25);
+  EXPECT_EQ(fixed, 0.25);
+  EXPECT_EQ(FrameExposure(manual, lit), 0.25);
 }
 
 TEST(RgbCamera, ReadsItsJsonAndRejectsBadFields) {

@@ -672,16 +672,13 @@ TEST_F(ScenegenTest, SpecsBuiltInCodeGetTheParsersChecksAndDefaults) {
   }
 }
 
-TEST_F(ScenegenTest, WriteGlbAtomicReplacesWholeFilesOrNothing) {
+TEST_F(ScenegenTest, WriteGlbAtomicWritesTheWholeSceneOrNothing) {
   const std::string glb = GenerateGlb(PresetSpec("wall_only"), 1);
   WriteGlbAtomic(glb, Path("out.glb"));
   std::ifstream in(Path("out.glb"), std::ios::binary);
   const std::string read((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(read, glb);
   EXPECT_THROW(WriteGlbAtomic(glb, Path("no_such_folder/out.glb")), InputError);
-  EXPECT_THROW(WriteFilesAtomic({{"{}", Path("spec.json")}, {glb, Path("nope/x.glb")}}),
-               InputError);
-  EXPECT_FALSE(std::filesystem::exists(Path("spec.json")));
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
     ++files;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <tuple>
 
+#include "tests/testing/option_error.h"
+
 namespace floorbench::sim {
 namespace {
 
@@ -120,12 +122,7 @@ TEST(SensorModel, FilesAndBadValues) {
   EXPECT_THROW(ReadSensorModel("/no/such/model.json"), InputError);
   DepthSensorModel bad;
   bad.speckle_dropout = 2;
-  try {
-    bad.Check();
-    ADD_FAILURE();
-  } catch (const OptionError& e) {
-    EXPECT_EQ(e.key(), "speckle_dropout");
-  }
+  EXPECT_EQ(test::OptionErrorKey([&] { bad.Check(); }), "speckle_dropout");
 }
 
 }  // namespace

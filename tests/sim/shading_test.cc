@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 namespace floorbench::sim {
 namespace {
@@ -25,6 +26,27 @@ cv::Mat3b TwoByTwo() {
   t(1, 0) = {255, 0, 0};  // blue
   t(1, 1) = {128, 128, 128};
   return t;
+}
+
+// A scene whose one material is TwoByTwo() times base_color.
+Scene TexturedScene(const Eigen::Vector4f& base_color) {
+  Scene scene;
+  scene.textures = {TwoByTwo()};
+  Material material;
+  material.base_color = base_color;
+  material.texture = 0;
+  scene.materials = {material};
+  return scene;
+}
+
+// A triangle on the floor with that material and these UVs at its corners.
+Mesh TexturedTriangle(std::vector<Eigen::Vector2f> uvs) {
+  Mesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
+  mesh.uvs = std::move(uvs);
+  mesh.triangles = {{0, 1, 2}};
+  mesh.material = 0;
+  return mesh;
 }
 
 TEST(Shading, TextureTexelCentresGiveTheirLinearColour) {
@@ -58,16 +80,8 @@ TEST(Shading, FarOutTextureCoordinatesKeepTheirDetail) {
   }
   EXPECT_TRUE(SampleTexture(t, {1e36f, 0.25f}).allFinite());
   // Through a triangle: UVs thousands of repeats out give the albedo of the same UVs near 0.
-  Scene scene;
-  scene.textures = {TwoByTwo()};
-  Material material;
-  material.texture = 0;
-  scene.materials = {material};
-  Mesh mesh;
-  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
-  mesh.uvs = {{0.1f, 0.1f}, {0.9f, 0.1f}, {0.1f, 0.9f}};
-  mesh.triangles = {{0, 1, 2}};
-  mesh.material = 0;
+  const Scene scene = TexturedScene({1.f, 1.f, 1.f, 1.f});
+  const Mesh mesh = TexturedTriangle({{0.1f, 0.1f}, {0.9f, 0.1f}, {0.1f, 0.9f}});
   Mesh far = mesh;
   for (Eigen::Vector2f& uv : far.uvs) uv += Eigen::Vector2f(4096.f, -8192.f);
   for (const auto& [b1, b2] : {std::pair{0.3f, 0.2f}, std::pair{0.05f, 0.7f}}) {
@@ -77,17 +91,8 @@ TEST(Shading, FarOutTextureCoordinatesKeepTheirDetail) {
 }
 
 TEST(Shading, AlbedoIsTheBaseColourTimesTheTextureAtTheBarycentre) {
-  Scene scene;
-  scene.textures = {TwoByTwo()};
-  Material material;
-  material.base_color = {0.5f, 1.f, 1.f, 1.f};
-  material.texture = 0;
-  scene.materials = {material};
-  Mesh mesh;
-  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
-  mesh.uvs = {{0.25f, 0.25f}, {0.75f, 0.25f}, {0.25f, 0.75f}};
-  mesh.triangles = {{0, 1, 2}};
-  mesh.material = 0;
+  const Scene scene = TexturedScene({0.5f, 1.f, 1.f, 1.f});
+  Mesh mesh = TexturedTriangle({{0.25f, 0.25f}, {0.75f, 0.25f}, {0.25f, 0.75f}});
   EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 0, 0).isApprox(Eigen::Vector3f(0.5f, 0, 0)));
   EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 1, 0).isApprox(Eigen::Vector3f(0, 1, 0)));
   EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 0, 1).isApprox(Eigen::Vector3f(0, 0, 1)));

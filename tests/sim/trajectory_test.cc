@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "tests/testing/option_error.h"
 #include "tests/testing/temp_dir_test.h"
 
 namespace floorbench::sim {
@@ -81,12 +82,7 @@ TEST_F(TrajectoryTest, RigCheckNamesTheKeyAsARigFileNestsIt) {
   Rig rig;
   EXPECT_NO_THROW(rig.Check());
   rig.pitch_deg = 95;
-  try {
-    rig.Check();
-    ADD_FAILURE();
-  } catch (const OptionError& e) {
-    EXPECT_EQ(e.key(), "pitch_deg");
-  }
+  EXPECT_EQ(test::OptionErrorKey([&] { rig.Check(); }), "pitch_deg");
   rig = {};
   rig.rgb.intrinsics.fx = -1;
   try {

@@ -17,6 +17,12 @@ inline sim::Mesh Quad(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const 
   return mesh;
 }
 
+// A level ground square at y = 0 from -half to +half in x and z.
+inline sim::Mesh Floor(float half) {
+  return Quad({-half, 0, -half}, {half, 0, -half}, {half, 0, half}, {-half, 0, half},
+              Label::kGround);
+}
+
 // Appends an axis-aligned box (12 triangles) with one label to `mesh`.
 inline void AppendBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, Label label,
                       sim::Mesh* mesh) {

@@ -2,14 +2,26 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/types.h"
+#include "sim/trajectory.h"
+
 namespace floorbench::cli {
 
-void AddRigOptions(CLI::App* cmd, std::string* rig, std::optional<double>* height,
-                   std::optional<double>* pitch, std::optional<double>* roll) {
-  cmd->add_option("--rig", *rig, "Rig JSON: height_m, pitch_deg, roll_deg, rgb_camera, ...");
-  cmd->add_option("--height", *height, "Camera height above the floor (m)");
-  cmd->add_option("--pitch", *pitch, "Camera pitch, down positive (deg)");
-  cmd->add_option("--roll", *roll, "Camera roll, right side down positive (deg)");
+void RigFlags::Add(CLI::App* cmd) {
+  cmd->add_option("--rig", file, "Rig JSON: height_m, pitch_deg, roll_deg, rgb_camera, ...");
+  cmd->add_option("--height", height, "Camera height above the floor (m)");
+  cmd->add_option("--pitch", pitch, "Camera pitch, down positive (deg)");
+  cmd->add_option("--roll", roll, "Camera roll, right side down positive (deg)");
+}
+
+sim::Rig RigFlags::Resolve() const {
+  sim::Rig rig;
+  if (!file.empty()) rig = sim::ReadRig(file, /*check=*/false);  // checked after the overrides
+  if (height) rig.height_m = *height;
+  if (pitch) rig.pitch_deg = *pitch;
+  if (roll) rig.roll_deg = *roll;
+  CheckAt(rig, file.empty() ? "--height/--pitch/--roll" : file);
+  return rig;
 }
 
 void AddRecipeOptions(CLI::App* cmd, int* frames, double* scale, std::string* scenes) {

@@ -7,12 +7,21 @@
 namespace CLI {
 class App;
 }  // namespace CLI
+namespace floorbench::sim {
+struct Rig;
+}  // namespace floorbench::sim
 
 namespace floorbench::cli {
 
-// --rig, --height, --pitch, --roll: the rig of render and preview.
-void AddRigOptions(CLI::App* cmd, std::string* rig, std::optional<double>* height,
-                   std::optional<double>* pitch, std::optional<double>* roll);
+// --rig FILE and --height, --pitch, --roll overriding its values: the rig of render and preview.
+struct RigFlags {
+  std::string file;
+  std::optional<double> height, pitch, roll;
+  void Add(CLI::App* cmd);
+  // The file's rig (without --rig, the default one) with the overrides, checked after them:
+  // InputError naming the file (or --height/--pitch/--roll) and the key.
+  sim::Rig Resolve() const;
+};
 
 // --frames, --scale, --scenes: how much of a recipe to render and where its scenes are (dataset
 // make and experiment).

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <optional>
 #include <string>
 
 #include "core/depth_io.h"
@@ -21,8 +20,8 @@ namespace floorbench::cli {
 namespace {
 
 struct PreviewArgs {
-  std::string scene, rig, sensor = "kinect", out;
-  std::optional<double> height, pitch, roll;
+  std::string scene, sensor = "kinect", out;
+  RigFlags rig;
   double x = 0, z = 0, yaw = 0;
 };
 
@@ -44,13 +43,7 @@ std::string Format(const char* pattern, double a, double b) {
 
 int RunPreview(const PreviewArgs& args) {
   if (!cv::haveImageWriter(args.out)) throw InputError(args.out + ": not an image file name");
-  sim::Rig rig;
-  if (!args.rig.empty())
-    rig = sim::ReadRig(args.rig, /*check=*/false);  // checked after the overrides
-  if (args.height) rig.height_m = *args.height;
-  if (args.pitch) rig.pitch_deg = *args.pitch;
-  if (args.roll) rig.roll_deg = *args.roll;
-  CheckAt(rig, args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
+  const sim::Rig rig = args.rig.Resolve();
   const sim::DepthSensorModel sensor = sim::ReadSensorModel(args.sensor);
   const sim::Scene scene = sim::LoadGltfScene(args.scene);
   sim::Trajectory one;
@@ -64,9 +57,8 @@ int RunPreview(const PreviewArgs& args) {
   const DepthImage sensed = sim::ApplySensorModel(exact, sensor, k, 1);
   const cv::Mat3f radiance = sim::RenderRadiance(
       caster, rig.rgb, world_from_camera * rig.rgb.DepthFromRgb(), scene.lights);
-  double exposure = rig.rgb.exposure > 0 ? rig.rgb.exposure : sim::AutoExposure(radiance);
-  if (!(exposure > 0)) exposure = 1.0;  // nothing lit in view
-  cv::Mat3b rgb = sim::ExposeRgb(radiance, exposure, rig.rgb.noise_sigma, 1);
+  cv::Mat3b rgb =
+      sim::ExposeRgb(radiance, sim::FrameExposure(rig.rgb, radiance), rig.rgb.noise_sigma, 1);
   cv::resize(rgb, rgb, cv::Size(k.width, k.height), 0, 0, cv::INTER_AREA);
   const double far = std::max(sensor.max_range_m < 100 ? sensor.max_range_m : 0.0, 0.0);
   cv::Mat3b panels;
@@ -93,7 +85,7 @@ void AddPreviewCommand(CLI::App* app, CommandRunner* runner) {
       "preview", "Render one frame of a scene as a picture: RGB, sensor depth, exact labels");
   PreviewArgs& args = runner->Add(cmd, RunPreview);
   cmd->add_option("--scene", args.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
-  AddRigOptions(cmd, &args.rig, &args.height, &args.pitch, &args.roll);
+  args.rig.Add(cmd);
   cmd->add_option("--x", args.x, "Robot x on the floor (m)")->capture_default_str();
   cmd->add_option("--z", args.z, "Robot z on the floor (m)")->capture_default_str();
   cmd->add_option("--yaw", args.yaw, "Robot heading (deg; 0 faces +z)")->capture_default_str();

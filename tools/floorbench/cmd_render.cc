@@ -18,8 +18,8 @@ namespace floorbench::cli {
 namespace {
 
 struct RenderArgs {
-  std::string scene, rig, trajectory, sensor = "kinect", out, intrinsics;
-  std::optional<double> height, pitch, roll;
+  std::string scene, trajectory, sensor = "kinect", out, intrinsics;
+  RigFlags rig;
   int frames = 0;
   unsigned seed = 1;
   bool no_rgb = false;
@@ -38,12 +38,7 @@ int RunRender(const RenderArgs& args) {
   }
   sim::Shot shot;
   shot.scene_path = args.scene;
-  if (!args.rig.empty())
-    shot.rig = sim::ReadRig(args.rig, /*check=*/false);  // checked after the overrides
-  if (args.height) shot.rig.height_m = *args.height;
-  if (args.pitch) shot.rig.pitch_deg = *args.pitch;
-  if (args.roll) shot.rig.roll_deg = *args.roll;
-  CheckAt(shot.rig, args.rig.empty() ? "--height/--pitch/--roll" : args.rig);
+  shot.rig = args.rig.Resolve();
   if (!args.trajectory.empty()) shot.trajectory = sim::ReadTrajectory(args.trajectory);
   if (args.frames < 0) throw InputError("--frames must be >= 0");
   shot.frames = args.frames;
@@ -75,7 +70,7 @@ void AddRenderCommand(CLI::App* app, CommandRunner* runner) {
       "render", "Render Kinect-like depth and exact ground truth from a glTF scene");
   RenderArgs& args = runner->Add(cmd, RunRender);
   cmd->add_option("--scene", args.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
-  AddRigOptions(cmd, &args.rig, &args.height, &args.pitch, &args.roll);
+  args.rig.Add(cmd);
   cmd->add_option("--trajectory", args.trajectory, "Trajectory JSON (docs/formats.md)");
   cmd->add_option("--frames", args.frames, "Frames to render (0 = the trajectory's)")
       ->capture_default_str();

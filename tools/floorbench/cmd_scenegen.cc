@@ -8,6 +8,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/depth_io.h"
 #include "core/types.h"
 #include "sim/scenegen/scenegen.h"
 #include "tools/floorbench/commands.h"
@@ -57,7 +58,7 @@ int RunScenegen(const ScenegenArgs& args) {
   if (!args.write_spec.empty()) {
     files.emplace_back(sim::SpecToJson(spec).dump(2) + "\n", args.write_spec);
   }
-  sim::WriteFilesAtomic(files);
+  WriteTextsAtomic(files);
   std::printf("wrote %s: %zu triangles, %d nodes, %d textures, %zu bytes (%s, seed %u)\n",
               args.out.c_str(), scene.triangles, scene.nodes, scene.textures, scene.glb.size(),
               args.preset.empty() ? args.spec.c_str() : ("preset " + args.preset).c_str(),

@@ -28,7 +28,8 @@ void AddSetOption(CLI::App* cmd, std::vector<std::string>* set, const std::strin
                   help.empty() ? "Option KEY=VALUE of the method, repeatable (floorbench methods "
                                  "NAME lists them)"
                                : help)
-      ->allow_extra_args(false);
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
 void AddThresholdOptions(CLI::App* cmd, ThresholdFlags* flags) {
