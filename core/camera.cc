@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "core/depth_io.h"
 #include "core/types.h"
 
 namespace floorbench {
@@ -133,14 +134,14 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
 }
 
 void WriteIntrinsics(const CameraIntrinsics& k, const std::string& path) {
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
-    throw InputError(path + ": cannot be written (no such folder)");
-  }
-  cv::FileStorage fs(path, cv::FileStorage::WRITE);
-  if (!fs.isOpened()) throw InputError(path + ": cannot be written");
-  fs << "fx" << k.fx << "fy" << k.fy << "cx" << k.cx << "cy" << k.cy << "width" << k.width
-     << "height" << k.height;
+  WriteFileAtomic(path, [&](const std::string& temp) {
+    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) return false;
+    fs << "fx" << k.fx << "fy" << k.fy << "cx" << k.cx << "cy" << k.cy << "width" << k.width
+       << "height" << k.height;
+    fs.release();
+    return true;
+  });
 }
 
 }  // namespace floorbench

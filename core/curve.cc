@@ -263,15 +263,10 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
 }
 
 void WriteReferenceCurve(const ReferenceCurve& ref, const std::string& path) {
-  // FileStorage picks JSON/YAML from the extension; write beside the target, then rename.
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
-    throw InputError(path + ": cannot be written (no such folder)");
-  }
-  const std::string tmp = TemporaryPathFor(path);
-  {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw InputError(path + ": cannot be written");
+  // FileStorage picks JSON/YAML from the extension, which the temporary name keeps.
+  WriteFileAtomic(path, [&](const std::string& temp) {
+    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) return false;
     fs << "model"
        << "double_exponential";
     fs << "formula"
@@ -279,10 +274,9 @@ void WriteReferenceCurve(const ReferenceCurve& ref, const std::string& path) {
     fs << "a" << ref.curve.a << "b" << ref.curve.b << "c" << ref.curve.c << "d" << ref.curve.d;
     fs << "rms_m" << ref.rms_m << "width" << ref.width << "height" << ref.height;
     fs << "source" << ref.source;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InputError(path + ": cannot be written (" + ec.message() + ")");
+    fs.release();
+    return true;
+  });
 }
 
 ReferenceCurve ReadReferenceCurve(const std::string& path) {

@@ -133,12 +133,17 @@ void WriteDepthPng(const DepthImage& depth, const std::string& path, double dept
   WriteImageAtomic(out, path);
 }
 
+namespace {
+
+// A hidden temporary name beside `path` with its extension (writers pick formats by it).
 std::string TemporaryPathFor(const std::string& path) {
   const fs::path p(path);
   const std::string name =
       "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string();
   return (p.parent_path() / name).string();
 }
+
+}  // namespace
 
 void WriteFilesAtomic(const std::vector<std::string>& paths,
                       const std::function<bool(std::size_t, const std::string&)>& write) {

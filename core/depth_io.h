@@ -56,8 +56,6 @@ void WriteImagesAtomic(const std::vector<std::pair<cv::Mat, std::string>>& image
 // (bytes, path).
 void WriteTextAtomic(const std::string& bytes, const std::string& path);
 void WriteTextsAtomic(const std::vector<std::pair<std::string, std::string>>& files);
-// A hidden temporary name beside `path` with its extension (writers pick formats by it).
-std::string TemporaryPathFor(const std::string& path);
 
 // Depth frames in a folder: those its TUM RGB-D `depth.txt` lists, in its order, when it has one
 // (names must stay inside the folder); else its .png and .exr files sorted by name, hidden files

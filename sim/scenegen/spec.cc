@@ -12,6 +12,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "core/fields.h"
 #include "core/types.h"
 #include "sim/scenegen/internal.h"
 #include "sim/scenegen/scenegen.h"
@@ -27,30 +28,17 @@ const Names kTextures = {"tiles", "carpet", "wood", "printed", "checker", "plain
 const Names kLightTypes = {"directional", "point", "spot"};
 const Names kScatterKinds = {"box", "cylinder"};
 
-// Allowed values of a number: [min, max], or (min, max] when min_open.
-struct Range {
-  double min, max;
-  bool min_open = false;
-};
+// Allowed values of a number (core/fields.h, the options schema's ranges).
 constexpr double kMaxLength = 1000.0;
-const Range kLength{0.0, kMaxLength, true};  // a size: > 0
-const Range kCoordinate{-kMaxLength, kMaxLength};
-const Range kAngle{-3600.0, 3600.0};
-const Range kFraction{0.0, 1.0};
+const Range kLength = AboveUpTo(0.0, kMaxLength);  // a size: > 0
+const Range kCoordinate = Between(-kMaxLength, kMaxLength);
+const Range kAngle = Between(-3600.0, 3600.0);
+const Range kFraction = Between(0.0, 1.0);
 
 std::string Join(Names names) {
   std::string out;
   for (const char* name : names) out += (out.empty() ? "" : ", ") + std::string(name);
   return out;
-}
-
-std::string RangeText(const Range& r) {
-  if (r.min_open && r.max == kMaxLength) return "> " + Json(r.min).dump();
-  return std::string(r.min_open ? "(" : "[") + Json(r.min).dump() + ", " + Json(r.max).dump() + "]";
-}
-
-bool InRange(double x, const Range& r) {
-  return std::isfinite(x) && (r.min_open ? x > r.min : x >= r.min) && x <= r.max;
 }
 
 // Walks fields of a JSON object: values present are checked and stored, absent ones keep the
@@ -153,7 +141,7 @@ class Reader {
 
   // A texture repeat's size: the texture's default when absent or 0.
   void TextureSize(const std::string& key, double& x, const std::string& texture) {
-    Num(key, x, {0.0, kMaxLength});
+    Num(key, x, Between(0.0, kMaxLength));
     if (x == 0.0) x = scenegen::DefaultTextureSize(texture);
   }
 
@@ -188,7 +176,7 @@ class Reader {
   double Number(const std::string& key, const Json& v, const Range& r) const {
     if (!v.is_number()) Fail(key, "must be a number");
     const double x = v.get<double>();
-    if (!InRange(x, r)) Fail(key, "must be " + RangeText(r) + ", not " + v.dump());
+    if (!r.Contains(x)) Fail(key, "must be " + r.Text() + ", not " + v.dump());
     return x;
   }
 
@@ -298,7 +286,7 @@ void Fields(V& v, TableBlock& b) {
   v.Num("height_m", b.height_m, kLength);
   v.Num("top_thickness_m", b.top_thickness_m, kLength);
   v.Num("leg_thickness_m", b.leg_thickness_m, kLength);
-  v.Num("overhang_m", b.overhang_m, {0.0, kMaxLength});
+  v.Num("overhang_m", b.overhang_m, Between(0.0, kMaxLength));
 }
 
 void Check(const TableBlock& b) {

@@ -600,7 +600,7 @@ TEST_F(ScenegenTest, BadSpecsThrowInputErrorNamingTheKey) {
   };
   expect_error({{"objects", {{{"type", "sofa"}}}}}, {"objects[0].type", "sofa"});
   expect_error({{"objects", {{{"type", "box"}, {"size", {0.5, -1, 0.5}}}}}},
-               {"objects[0].size", "> 0"});
+               {"objects[0].size", "must be in (0, 1000]"});
   expect_error({{"objects", {{{"type", "room"}}, {{"type", "box"}, {"yaw_deg", "ten"}}}}},
                {"objects[1].yaw_deg", "must be a number"});
   expect_error({{"objects", {{{"type", "box"}, {"heigth", 1}}}}},

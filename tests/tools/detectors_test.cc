@@ -5,6 +5,8 @@
 #include "core/analytic_scene.h"
 #include "core/curve_detectors.h"
 #include "core/plane_detector.h"
+#include "core/roll_compensated.h"
+#include "tests/testing/option_error.h"
 #include "tools/floorbench/detectors/overrides.h"
 #include "tools/floorbench/detectors/registry.h"
 
@@ -158,25 +160,26 @@ TEST(Overrides, TypedResultsReachCallers) {
 TEST(FieldsSchema, CheckNamesTheDottedKey) {
   PlaneOptions o;
   o.threshold.constant = 0;
+  EXPECT_EQ(test::OptionErrorKey([&] { o.Check(); }), "threshold.constant");
   try {
     o.Check();
-    FAIL() << "no error";
   } catch (const OptionError& e) {
-    EXPECT_EQ(e.key(), "threshold.constant");
     EXPECT_EQ(std::string(e.what()), "threshold.constant: must be > 0, not 0");
   }
   PitchCompensatedOptions a2;
   a2.median_window = 4;
-  EXPECT_THROW(a2.Check(), OptionError);
+  EXPECT_EQ(test::OptionErrorKey([&] { a2.Check(); }), "median_window");
   a2.median_window = 5;
   a2.fit.min_points = 2;
-  try {
-    a2.Check();
-    FAIL() << "no error";
-  } catch (const OptionError& e) {
-    EXPECT_EQ(e.key(), "fit.min_points");
-  }
+  EXPECT_EQ(test::OptionErrorKey([&] { a2.Check(); }), "fit.min_points");
   EXPECT_THROW(CheckAt(a2, "file.json"), InputError);
+  RollCompensatedOptions a3;
+  a3.min_angle_deg = 10;
+  a3.max_angle_deg = 5;
+  EXPECT_EQ(test::OptionErrorKey([&] { a3.Check(); }), "max_angle_deg");
+  a3.max_angle_deg = 20;
+  a3.pitch.refit_window_m = 0;  // A2's keys are A3's, unprefixed
+  EXPECT_EQ(test::OptionErrorKey([&] { a3.Check(); }), "refit_window_m");
 }
 
 }  // namespace

@@ -24,6 +24,7 @@
 #include "tools/floorbench/evaluate_dataset.h"
 #include "tools/floorbench/frames.h"
 #include "tools/floorbench/progress.h"
+#include "tools/floorbench/recipes.h"
 #include "tools/floorbench/staged_folder.h"
 
 namespace floorbench::cli {
@@ -83,13 +84,7 @@ void MakeIfMissing(const std::string& name, const fs::path& folder, const Experi
       if (fs::exists(folder)) fs::remove(folder);
       break;
   }
-  DatasetArgs make;
-  make.name = name;
-  make.out = folder.string();
-  make.scenes = args.scenes;
-  make.frames = args.frames;
-  make.scale = args.scale;
-  RunDatasetMake(make);
+  MakeRecipeDataset({name, folder.string(), args.scenes, args.frames, args.scale, true});
 }
 
 // One shell word, whatever the path holds.

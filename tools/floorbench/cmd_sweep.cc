@@ -18,6 +18,7 @@
 #include "core/metrics.h"
 #include "core/types.h"
 #include "sim/gltf_loader.h"
+#include "sim/json_fields.h"
 #include "sim/raycaster.h"
 #include "sim/recipe.h"
 #include "sim/scenegen/scenegen.h"
@@ -25,6 +26,7 @@
 #include "sim/trajectory.h"
 #include "tools/floorbench/commands.h"
 #include "tools/floorbench/progress.h"
+#include "tools/floorbench/recipes.h"
 #include "tools/floorbench/sweep_db.h"
 #include "tools/floorbench/sweep_spec.h"
 
@@ -135,14 +137,7 @@ SweepRow ScoreFrame(const CellDetector& d, const DepthImage& depth, const Camera
 }
 
 int RunSweep(const SweepArgs& args) {
-  if (!fs::is_regular_file(args.spec)) throw InputError(args.spec + ": no such sweep spec");
-  Json spec_json;
-  try {
-    std::ifstream in(args.spec);
-    spec_json = Json::parse(in);
-  } catch (const Json::exception& e) {
-    throw InputError(args.spec + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  const Json spec_json = sim::ReadJsonFile(args.spec, "no such sweep spec");
   SweepSpec spec;
   try {
     spec = ParseSweepSpec(spec_json, args.spec);

@@ -52,17 +52,4 @@ void AddScenegenCommand(CLI::App* app, CommandRunner* runner);
 void AddSegmentCommand(CLI::App* app, CommandRunner* runner);
 void AddMethodsCommand(CLI::App* app, CommandRunner* runner);
 
-// The commands other commands run (experiment renders datasets and evaluates them).
-
-struct DatasetArgs {
-  std::string name, out, scenes;
-  int frames = 0;      // > 0: at most this many frames per shot
-  double scale = 1.0;  // image size factor
-  bool no_rgb = false;
-};
-int RunDatasetList(const DatasetArgs& args);
-int RunDatasetMake(const DatasetArgs& args);
-// The scenes folder: --scenes, else $FLOORBENCH_SCENES, else the source tree's scenes/.
-std::string ScenesDir(const std::string& flag);
-
 }  // namespace floorbench::cli

@@ -29,6 +29,7 @@ void AddSetOption(CLI::App* cmd, std::vector<std::string>* set, const std::strin
                                  "NAME lists them)"
                                : help)
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
