@@ -33,13 +33,12 @@ void Fields(V& v, AllGroundOptions& o) {
 }
 
 detectors::DetectorInfo AllGroundInfo() {
-  detectors::DetectorInfo info;
-  info.name = "all_ground";
-  info.title = "every pixel is ground (test)";
-  info.order = 1000;
-  info.threshold_unit = "m of depth";
-  info.default_grid = "0.1,0.2";
-  info.fit_rms_unit = "m";
+  detectors::DetectorInfo info{.name = "all_ground",
+                               .title = "every pixel is ground (test)",
+                               .order = 1000,
+                               .threshold_unit = "m of depth",
+                               .default_grid = "0.1,0.2",
+                               .fit_rms_unit = "m"};
   detectors::DepthMethod<AllGroundOptions, SegmentationResult> m;
   m.detect = [](const DepthImage& depth, const CameraIntrinsics&, const AllGroundOptions&,
                 const detectors::Calibration&) {

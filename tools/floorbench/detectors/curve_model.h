@@ -21,14 +21,12 @@ inline Json CurveModel(const CurveDetectionResult& r) {
 
 // The curve detectors' band is in metres of depth; eval's grid spans 1 to 30 cm.
 inline DetectorInfo CurveDetectorInfo(std::string name, std::string title, int order) {
-  DetectorInfo info;
-  info.name = std::move(name);
-  info.title = std::move(title);
-  info.order = order;
-  info.threshold_unit = "m of depth";
-  info.default_grid = "0.01:0.3:0.01";
-  info.fit_rms_unit = "m";
-  return info;
+  return {.name = std::move(name),
+          .title = std::move(title),
+          .order = order,
+          .threshold_unit = "m of depth",
+          .default_grid = "0.01:0.3:0.01",
+          .fit_rms_unit = "m"};
 }
 
 }  // namespace floorbench::detectors

@@ -32,18 +32,13 @@ DepthMethod<PlaneOptions, PlaneDetectionResult> PlaneMethod() {
   return m;
 }
 
-DetectorInfo PlaneInfo() {
-  DetectorInfo info;
-  info.name = "plane";
-  info.title = "inverse-depth plane";
-  info.order = 50;
-  info.threshold_unit = "m of height";
-  info.default_grid = "0.005:0.15:0.005";
-  info.fit_rms_unit = "px";
-  return DepthDetector(std::move(info), PlaneOptions{}, PlaneMethod());
-}
-
-const bool kRegistered = Register(PlaneInfo());
+const bool kRegistered = Register(DepthDetector({.name = "plane",
+                                                 .title = "inverse-depth plane",
+                                                 .order = 50,
+                                                 .threshold_unit = "m of height",
+                                                 .default_grid = "0.005:0.15:0.005",
+                                                 .fit_rms_unit = "px"},
+                                                PlaneOptions{}, PlaneMethod()));
 
 }  // namespace
 }  // namespace floorbench::detectors

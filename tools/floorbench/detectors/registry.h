@@ -90,18 +90,18 @@ class Detector {
 };
 
 struct DetectorInfo {
-  std::string name;   // what users type: "a2"
-  std::string title;  // "A2 pitch compensated"
-  int order = 100;    // listing order (the built-in ones 10..50)
+  std::string name = "";   // what users type: "a2"
+  std::string title = "";  // "A2 pitch compensated"
+  int order = 100;         // listing order (the built-in ones 10..50)
   InputKind input = InputKind::kDepthFrame;
-  std::string threshold_unit;  // of threshold.constant: "m of depth"
-  std::string default_grid;    // eval's thresholds: "0.01:0.3:0.01"
-  std::string fit_rms_unit;    // of SegmentationResult::fit_rms: "m" or "px"
-  std::optional<CalibrationInfo> calibration;
-  std::function<std::unique_ptr<Options>()> default_options;
+  std::string threshold_unit = "";  // of threshold.constant: "m of depth"
+  std::string default_grid = "";    // eval's thresholds: "0.01:0.3:0.01"
+  std::string fit_rms_unit = "";    // of SegmentationResult::fit_rms: "m" or "px"
+  std::optional<CalibrationInfo> calibration = std::nullopt;
+  std::function<std::unique_ptr<Options>()> default_options = nullptr;
   // Checks the options (throws OptionError) and builds the detector; `calibration` is non-null
   // exactly when the detector needs one.
-  std::function<std::unique_ptr<Detector>(const Options&, const Calibration*)> build;
+  std::function<std::unique_ptr<Detector>(const Options&, const Calibration*)> build = nullptr;
 };
 
 // Adds a detector; returns true so that a file can register at static initialisation:

@@ -21,18 +21,13 @@ DepthMethod<VDisparityOptions, VDisparityResult> VDisparityMethod() {
   return m;
 }
 
-DetectorInfo VDisparityInfo() {
-  DetectorInfo info;
-  info.name = "vdisp";
-  info.title = "V-disparity";
-  info.order = 40;
-  info.threshold_unit = "px of disparity";
-  info.default_grid = "0.05:3:0.05";
-  info.fit_rms_unit = "px";
-  return DepthDetector(std::move(info), VDisparityOptions{}, VDisparityMethod());
-}
-
-const bool kRegistered = Register(VDisparityInfo());
+const bool kRegistered = Register(DepthDetector({.name = "vdisp",
+                                                 .title = "V-disparity",
+                                                 .order = 40,
+                                                 .threshold_unit = "px of disparity",
+                                                 .default_grid = "0.05:3:0.05",
+                                                 .fit_rms_unit = "px"},
+                                                VDisparityOptions{}, VDisparityMethod()));
 
 }  // namespace
 }  // namespace floorbench::detectors
