@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/analytic_scene.h"
@@ -89,6 +90,44 @@ TEST_F(SetCliTest, NestedKeysAndTheThresholdFlagsAreOverridesToo) {
   EXPECT_EQ(options["sample_stride_px"], 4);
 }
 
+TEST_F(SetCliTest, AnEvaluationsReportRepeatsItsRun) {
+  const std::string depth = WriteFrame("frame.png");
+  CameraPose pose;
+  pose.height_m = 0.6;
+  pose.pitch_deg = 25;
+  fs::create_directories(Path("ds/depth"));
+  fs::create_directories(Path("ds/labels"));
+  fs::copy_file(depth, Path("ds/depth/000000.png"));
+  WriteImageAtomic(RenderAnalytic(DemoScene(), pose, KinectV1DepthIntrinsics()).labels,
+                   Path("ds/labels/000000.png"));
+  test::Outcome eval =
+      Floorbench("eval --dataset " + Path("ds") + " --method plane --set " +
+                 "sample_stride_px=4 --thresholds 0.01,0.02,0.04 --out " + Path("ev"));
+  ASSERT_EQ(eval.code, 0) << eval.err;
+  std::ifstream in(Path("ev/metrics.json"));
+  const Json metrics = Json::parse(in);
+  EXPECT_EQ(metrics["overrides"], Json({{"sample_stride_px", 4}}));
+  EXPECT_EQ(metrics["options"]["sample_stride_px"], 4);
+  EXPECT_EQ(metrics["options"]["threshold"]["constant"], metrics["best_threshold"]);
+  // The report alone repeats the run at the best threshold: the same options, the same labels.
+  test::Outcome again = Floorbench("segment --method plane --options " + Path("ev/metrics.json") +
+                                   " --depth " + depth + " --labels " + Path("again.png"));
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(Json::parse(again.out)["options"], metrics["options"]);
+  test::Outcome by_hand = Floorbench(
+      "segment --method plane --set sample_stride_px=4 --threshold-mode constant --threshold " +
+      metrics["best_threshold"].dump() + " --depth " + depth + " --labels " + Path("hand.png"));
+  ASSERT_EQ(by_hand.code, 0) << by_hand.err;
+  EXPECT_EQ(cv::countNonZero(ReadLabels(Path("again.png")) != ReadLabels(Path("hand.png"))), 0);
+  // Another method's report does not fit: its keys are named.
+  ExpectBadInput(Floorbench("segment --method a2 --options " + Path("ev/metrics.json") +
+                            " --depth " + depth + " --labels " + Path("x.png")),
+                 "metrics.json: options: confidence: no such option of method a2");
+  ExpectBadInput(Floorbench("segment --method a2 --options " + depth + " --depth " + depth +
+                            " --labels " + Path("x.png")),
+                 "not valid JSON");
+}
+
 TEST_F(SetCliTest, BadOverridesAreOneLineNamingTheKey) {
   const std::string depth = WriteFrame("frame.png");
   const auto segment = [&](const std::string& set) {
@@ -110,6 +149,8 @@ TEST_F(SetCliTest, BadOverridesAreOneLineNamingTheKey) {
   // experiment runs several methods: keys name theirs.
   ExpectBadInput(Floorbench("experiment paper --set refit_on_ground=false --out " + Path("p")),
                  "prefix the key with one");
+  ExpectBadInput(Floorbench("experiment --set plane.bogus=1 paper --out " + Path("p")),
+                 "bogus: no such option of method plane");
 }
 
 TEST_F(SetCliTest, SweepAxisOverADetectorOptionRecordsItInEveryRow) {

@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct EvalArgs {
-  std::string dataset, method, reference, thresholds, out, intrinsics;
+  std::string dataset, method, reference, thresholds, out, intrinsics, options;
   std::vector<std::string> set;
   std::optional<double> depth_scale;
 };
@@ -31,7 +31,7 @@ int RunEval(const EvalArgs& args) {
   EvaluationOptions o;
   o.dataset = args.dataset;
   o.method = args.method;
-  o.overrides = detectors::ParseSetFlags(args.set);
+  o.overrides = FlagOverrides(args.options, {}, args.set);
   o.thresholds = args.thresholds;
   o.calibration = args.reference;
   o.intrinsics = args.intrinsics;
@@ -61,6 +61,7 @@ void AddEvalCommand(CLI::App* app, CommandRunner* runner) {
   cmd->add_option("--thresholds", args.thresholds,
                   "Band half-widths: LIST (0.02,0.05) or START:STOP:STEP; default per method");
   AddSetOption(cmd, &args.set);
+  AddOptionsFileOption(cmd, &args.options);
   AddDepthReadingOptions(cmd, &args.intrinsics, &args.depth_scale,
                          "Depth intrinsics (default: the dataset's sequence.json, else Kinect v1)",
                          "PNG counts per metre (default 1000; 5000 for TUM folders)");

@@ -24,7 +24,7 @@ using detectors::Detection;
 using detectors::DetectorInfo;
 
 struct SegmentArgs {
-  std::string method, depth, labels, overlay, intrinsics, reference;
+  std::string method, depth, labels, overlay, intrinsics, reference, options;
   ThresholdFlags threshold;
   std::vector<std::string> set;
   std::optional<double> depth_scale;  // default 1000 (mm), 5000 for TUM folders
@@ -52,7 +52,8 @@ struct Configured {
 Configured Configure(const SegmentArgs& args, const DepthImage& first_frame) {
   Configured c;
   c.info = &detectors::FindDetector(args.method);
-  c.options = detectors::ConfiguredOptions(*c.info, FlagOverrides(args.threshold, args.set));
+  c.options =
+      detectors::ConfiguredOptions(*c.info, FlagOverrides(args.options, args.threshold, args.set));
   if (c.info->calibration) {
     if (args.reference.empty()) {
       throw InputError("method " + c.info->name + " needs " + c.info->calibration->hint);
@@ -194,6 +195,7 @@ void AddSegmentCommand(CLI::App* app, CommandRunner* runner) {
   cmd->add_option("--reference", args.reference, "A1 reference curve (calibrate)");
   AddThresholdOptions(cmd, &args.threshold);
   AddSetOption(cmd, &args.set);
+  AddOptionsFileOption(cmd, &args.options);
   AddDepthReadingOptions(
       cmd, &args.intrinsics, &args.depth_scale, kIntrinsicsHelp,
       "PNG counts per metre (default 1000 = mm; 5000 for a TUM folder with depth.txt)");

@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <sstream>
 
+#include "sim/json_fields.h"
+
 namespace floorbench::cli {
 
 std::string NumberText(double x) {
@@ -43,9 +45,25 @@ void AddThresholdOptions(CLI::App* cmd, ThresholdFlags* flags) {
       ->check(CLI::IsMember({"constant", "sensor"}));
 }
 
-std::vector<detectors::Override> FlagOverrides(const ThresholdFlags& threshold,
+void AddOptionsFileOption(CLI::App* cmd, std::string* path) {
+  cmd->add_option("--options", *path,
+                  "A report's options (segment's JSON line, eval's metrics.json): repeat its run; "
+                  "--threshold and --set change it further");
+}
+
+std::vector<detectors::Override> OptionsFileOverrides(const std::string& path) {
+  const nlohmann::json report = sim::ReadJsonFile(path);
+  if (!report.is_object() || !report.contains("options") || !report["options"].is_object()) {
+    throw InputError(path + ": no \"options\" object (a segment report or an eval metrics.json)");
+  }
+  return detectors::OverridesFromJson(report["options"], path + ": options");
+}
+
+std::vector<detectors::Override> FlagOverrides(const std::string& options_file,
+                                               const ThresholdFlags& threshold,
                                                const std::vector<std::string>& set) {
   std::vector<detectors::Override> out;
+  if (!options_file.empty()) out = OptionsFileOverrides(options_file);
   if (!threshold.threshold_mode.empty()) {
     out.push_back({"threshold.mode", threshold.threshold_mode,
                    "--threshold-mode " + threshold.threshold_mode});

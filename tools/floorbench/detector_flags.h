@@ -30,8 +30,18 @@ struct ThresholdFlags {
 };
 void AddThresholdOptions(CLI::App* cmd, ThresholdFlags* flags);
 
-// The overrides the flags make, in order: --threshold-mode, --threshold, then each --set.
-std::vector<detectors::Override> FlagOverrides(const ThresholdFlags& threshold,
+// --options FILE: every option of a report (segment's JSON line, eval's metrics.json), to repeat
+// its run.
+void AddOptionsFileOption(CLI::App* cmd, std::string* path);
+
+// The options of a report file as overrides: its "options" object. Throws InputError naming the
+// file when it has none.
+std::vector<detectors::Override> OptionsFileOverrides(const std::string& path);
+
+// The overrides the flags make, in order: --options FILE, --threshold-mode, --threshold, then each
+// --set (a later one wins).
+std::vector<detectors::Override> FlagOverrides(const std::string& options_file,
+                                               const ThresholdFlags& threshold,
                                                const std::vector<std::string>& set);
 
 // "--set a2.refit_on_ground=false" of a command that runs several methods: the overrides of
