@@ -279,8 +279,4 @@ std::string GenerateGlb(const SceneSpec& spec, std::uint32_t seed) {
   return GenerateScene(spec, seed).glb;
 }
 
-void WriteGlbAtomic(const std::string& bytes, const std::string& path) {
-  WriteTextAtomic(bytes, path);
-}
-
 }  // namespace floorbench::sim

@@ -261,10 +261,6 @@ struct GeneratedScene {
 GeneratedScene GenerateScene(const SceneSpec& spec, std::uint32_t seed,
                              const ScenegenOptions& options = {});
 std::string GenerateGlb(const SceneSpec& spec, std::uint32_t seed);
-
-// Writes the scene's bytes with WriteTextAtomic (core/depth_io.h): to a temporary file beside
-// `path`, renamed into place, so `path` never holds a partial file. InputError when it cannot. A
-// scene and its spec together: WriteTextsAtomic.
-void WriteGlbAtomic(const std::string& bytes, const std::string& path);
+// Write the bytes with core/depth_io.h's WriteTextAtomic (a scene and its spec: WriteTextsAtomic).
 
 }  // namespace floorbench::sim

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/depth_io.h"
 #include "core/types.h"
 #include "sim/gltf_loader.h"
 #include "sim/raycaster.h"
@@ -86,7 +87,7 @@ Hit Down(const RayCaster& caster, double x, double z, double from_y = 4.0) {
 class ScenegenTest : public test::TempDirTest {
  protected:
   Scene Load(const std::string& glb, const std::string& name = "scene.glb") {
-    WriteGlbAtomic(glb, Path(name));
+    WriteTextAtomic(glb, Path(name));
     Scene scene = LoadGltfScene(Path(name));
     EXPECT_TRUE(scene.warnings.empty()) << scene.warnings.front();
     return scene;
@@ -672,13 +673,13 @@ TEST_F(ScenegenTest, SpecsBuiltInCodeGetTheParsersChecksAndDefaults) {
   }
 }
 
-TEST_F(ScenegenTest, WriteGlbAtomicWritesTheWholeSceneOrNothing) {
+TEST_F(ScenegenTest, AGeneratedSceneIsWrittenWholeOrNotAtAll) {
   const std::string glb = GenerateGlb(PresetSpec("wall_only"), 1);
-  WriteGlbAtomic(glb, Path("out.glb"));
+  WriteTextAtomic(glb, Path("out.glb"));
   std::ifstream in(Path("out.glb"), std::ios::binary);
   const std::string read((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(read, glb);
-  EXPECT_THROW(WriteGlbAtomic(glb, Path("no_such_folder/out.glb")), InputError);
+  EXPECT_THROW(WriteTextAtomic(glb, Path("no_such_folder/out.glb")), InputError);
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
     ++files;

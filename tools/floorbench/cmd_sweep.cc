@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "core/depth_io.h"
 #include "core/evaluation.h"
 #include "core/metrics.h"
 #include "core/types.h"
@@ -52,7 +53,7 @@ sim::Scene DensityScene(int count, std::uint32_t seed, const fs::path& cache) {
   }
   const Json spec = {{"name", "density_" + std::to_string(count)}, {"objects", objects}};
   const fs::path file = cache / ("density_" + std::to_string(count) + ".glb");
-  sim::WriteGlbAtomic(sim::GenerateGlb(sim::ParseSceneSpec(spec, "sweep"), seed), file.string());
+  WriteTextAtomic(sim::GenerateGlb(sim::ParseSceneSpec(spec, "sweep"), seed), file.string());
   return sim::LoadGltfScene(file.string());
 }
 
