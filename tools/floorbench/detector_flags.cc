@@ -36,12 +36,20 @@ void AddSetOption(CLI::App* cmd, std::vector<std::string>* set, const std::strin
 }
 
 void AddThresholdOptions(CLI::App* cmd, ThresholdFlags* flags) {
+  // The units and default modes are the registry's: each detector states its own once.
+  std::string units, modes;
+  for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+    units += (units.empty() ? "" : ", ") + d.name + " " + d.threshold_unit;
+    const nlohmann::json defaults = d.default_options()->ToJson();
+    if (defaults.contains("threshold")) {
+      modes += (modes.empty() ? "" : ", ") + d.name + " " +
+               defaults["threshold"].value("mode", std::string("?"));
+    }
+  }
   cmd->add_option("--threshold", flags->threshold,
-                  "Band half-width (threshold.constant): m of depth (a1-a3), m of height (plane), "
-                  "px of disparity (vdisp)");
+                  "Band half-width (threshold.constant): " + units);
   cmd->add_option("--threshold-mode", flags->threshold_mode,
-                  "constant | sensor (threshold.mode; default: sensor for plane, constant "
-                  "otherwise)")
+                  "constant | sensor (threshold.mode; default: " + modes + ")")
       ->check(CLI::IsMember({"constant", "sensor"}));
 }
 
