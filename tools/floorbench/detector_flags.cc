@@ -13,14 +13,14 @@ std::string NumberText(double x) {
   return s.str();
 }
 
-void AddMethodOption(CLI::App* cmd, std::string* method, const std::string& help) {
+void AddMethodOption(CLI::App* cmd, std::string* method) {
   std::vector<std::string> names;
   std::string list;
   for (const detectors::DetectorInfo& d : detectors::Detectors()) {
     names.push_back(d.name);
     list += (list.empty() ? "" : " | ") + d.name;
   }
-  cmd->add_option("--method", *method, help.empty() ? list + " (floorbench methods)" : help)
+  cmd->add_option("--method", *method, list + " (floorbench methods)")
       ->required()
       ->check(CLI::IsMember(names));
 }

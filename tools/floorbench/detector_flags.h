@@ -18,7 +18,7 @@ namespace floorbench::cli {
 std::string NumberText(double x);
 
 // --method NAME, checked against the registry.
-void AddMethodOption(CLI::App* cmd, std::string* method, const std::string& help = "");
+void AddMethodOption(CLI::App* cmd, std::string* method);
 
 // --set KEY=VALUE, repeatable: any option of the method (floorbench methods NAME lists them).
 void AddSetOption(CLI::App* cmd, std::vector<std::string>* set, const std::string& help = "");

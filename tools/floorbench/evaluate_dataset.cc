@@ -6,9 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
 #include "core/depth_io.h"
 #include "core/sequence.h"
@@ -34,11 +32,6 @@ struct Dataset {
   double depth_scale = 1000;
 };
 
-// The depth camera a rendered dataset records in its sequence.json.
-CameraIntrinsics SequenceIntrinsics(const fs::path& file) {
-  return ReadSequence(file.string()).depth_camera;
-}
-
 Dataset OpenDataset(const EvaluationOptions& o) {
   Dataset d;
   const fs::path root(o.dataset);
@@ -52,7 +45,7 @@ Dataset OpenDataset(const EvaluationOptions& o) {
     d.intrinsics = ReadIntrinsics(o.intrinsics);
     d.explicit_intrinsics = true;
   } else if (fs::is_regular_file(root / "sequence.json")) {
-    d.intrinsics = SequenceIntrinsics(root / "sequence.json");
+    d.intrinsics = ReadSequence((root / "sequence.json").string()).depth_camera;
     d.explicit_intrinsics = true;
   }
   if (fs::is_directory(root / "labels")) {
