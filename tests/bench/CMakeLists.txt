@@ -2,3 +2,4 @@ floorbench_add_benchmark(depth_detectors SOURCES bench_depth_detectors.cc DEPS f
 floorbench_add_benchmark(raycaster SOURCES bench_raycaster.cc DEPS floorbench_sim)
 floorbench_add_benchmark(evaluation SOURCES bench_evaluation.cc DEPS floorbench_core)
 floorbench_add_benchmark(registry SOURCES bench_registry.cc DEPS floorbench_detectors)
+floorbench_add_benchmark(homography SOURCES bench_homography.cc DEPS floorbench_core)

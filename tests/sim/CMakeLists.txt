@@ -1,4 +1,4 @@
-foreach(name dataset gltf_loader raycaster rgb sensor_model shading trajectory)
+foreach(name dataset gltf_loader mono_truth r1_render raycaster rgb sensor_model shading trajectory)
   floorbench_add_test(sim ${name} SOURCES ${name}_test.cc DEPS floorbench_sim)
 endforeach()
 # Scene generator tests; they load what it writes with the simulator's glTF loader.

@@ -30,3 +30,14 @@ floorbench_add_test(tools set_cli SOURCES set_cli_test.cc DEPS floorbench_core S
 target_compile_definitions(test_tools_set_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
   FLOORBENCH_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 add_dependencies(test_tools_set_cli floorbench)
+# The monocular detector's commands: calibrate-r1, homography (pair, video, dataset), experiment.
+floorbench_add_test(tools homography_cli SOURCES homography_cli_test.cc
+  DEPS floorbench_cli floorbench_core nlohmann_json::nlohmann_json)
+target_compile_definitions(test_tools_homography_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
+  FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+add_dependencies(test_tools_homography_cli floorbench)
+floorbench_add_test(tools calibrate_r1_cli SOURCES calibrate_r1_cli_test.cc
+  DEPS floorbench_core floorbench_sim nlohmann_json::nlohmann_json)
+target_compile_definitions(test_tools_calibrate_r1_cli PRIVATE
+  FLOORBENCH_BIN="$<TARGET_FILE:floorbench>" FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+add_dependencies(test_tools_calibrate_r1_cli floorbench)

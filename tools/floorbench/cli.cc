@@ -16,7 +16,7 @@ using AddCommand = void (*)(CLI::App* app, CommandRunner* runner);
 constexpr AddCommand kCommands[] = {
     AddDemoCommand,         AddCalibrateCommand, AddRenderCommand,  AddEvalCommand,
     AddExperimentCommand,   AddSweepCommand,     AddDatasetCommand, AddPreviewCommand,
-    AddNoiseProfileCommand, AddScenegenCommand,  AddSegmentCommand, AddMethodsCommand,
+    AddNoiseProfileCommand, AddScenegenCommand,  AddSegmentCommand, AddMethodsCommand, AddCalibrateR1Command, AddHomographyCommand,
 };
 
 }  // namespace

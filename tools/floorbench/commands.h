@@ -51,5 +51,7 @@ void AddNoiseProfileCommand(CLI::App* app, CommandRunner* runner);
 void AddScenegenCommand(CLI::App* app, CommandRunner* runner);
 void AddSegmentCommand(CLI::App* app, CommandRunner* runner);
 void AddMethodsCommand(CLI::App* app, CommandRunner* runner);
+void AddCalibrateR1Command(CLI::App* app, CommandRunner* runner);
+void AddHomographyCommand(CLI::App* app, CommandRunner* runner);
 
 }  // namespace floorbench::cli
