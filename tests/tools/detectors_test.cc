@@ -28,8 +28,11 @@ AnalyticFrame DemoFrame(double roll_deg = 0) {
 TEST(Registry, HoldsTheBuiltInDetectorsInOrder) {
   std::vector<std::string> names;
   for (const DetectorInfo& d : Detectors()) names.push_back(d.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"a1", "a2", "a3", "vdisp", "plane"}));
-  EXPECT_EQ(DetectorNames(), "a1, a2, a3, vdisp, plane");
+  EXPECT_EQ(names, (std::vector<std::string>{"a1", "a2", "a3", "vdisp", "plane", "homography"}));
+  EXPECT_EQ(DetectorNames(), "a1, a2, a3, vdisp, plane, homography");
+  EXPECT_EQ(FindDetector("homography").input, InputKind::kImagePair);
+  EXPECT_THROW(FindDetector("homography", InputKind::kDepthFrame), InputError);
+  EXPECT_NO_THROW(FindDetector("a2", InputKind::kDepthFrame));
   EXPECT_TRUE(FindDetector("a1").calibration.has_value());
   EXPECT_FALSE(FindDetector("a2").calibration.has_value());
   EXPECT_EQ(FindDetector("vdisp").threshold_unit, "px of disparity");
@@ -49,7 +52,8 @@ TEST(Registry, EveryOptionIsSettableByItsKeyToItsDefault) {
       EXPECT_FALSE(f.help.empty()) << d.name << " " << f.key;
       has_threshold |= f.key == "threshold.constant";
     }
-    EXPECT_TRUE(has_threshold) << d.name;
+    // Depth detectors classify against a band; the monocular one against a homography.
+    EXPECT_EQ(has_threshold, d.input == InputKind::kDepthFrame) << d.name;
     EXPECT_EQ(options->ToJson(), before) << d.name;
     EXPECT_FALSE(options->Set("no_such_key", 1, "test"));
     EXPECT_NO_THROW(options->Check()) << d.name;

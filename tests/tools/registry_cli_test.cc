@@ -92,10 +92,20 @@ class RegistryCliTest : public test::TempDirTest {
   AnalyticFrame frame_;
 };
 
+// The detectors segment, eval and sweep run: those of depth frames.
+std::vector<detectors::DetectorInfo> DepthDetectors() {
+  std::vector<detectors::DetectorInfo> depth;
+  for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+    if (d.input == detectors::InputKind::kDepthFrame) depth.push_back(d);
+  }
+  return depth;
+}
+
 TEST_F(RegistryCliTest, TheTestDetectorIsRegisteredBesideTheBuiltIns) {
   std::vector<std::string> names;
   for (const detectors::DetectorInfo& d : detectors::Detectors()) names.push_back(d.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"a1", "a2", "a3", "vdisp", "plane", "all_ground"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"a1", "a2", "a3", "vdisp", "plane", "homography",
+                                             "all_ground"}));
   EXPECT_EQ(Floorbench({"methods", "all_ground"}), 0);
   EXPECT_EQ(Floorbench({"methods", "no_such"}), 2);
 }
@@ -105,7 +115,7 @@ TEST_F(RegistryCliTest, EveryDetectorSegmentsAndEvaluates) {
   ASSERT_EQ(Floorbench({"calibrate", "--method", "a1", "--depth",
                         Path("ds/ground_only/depth/000000.png"), "--out", Path("ref.json")}),
             0);
-  for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+  for (const detectors::DetectorInfo& d : DepthDetectors()) {
     SCOPED_TRACE(d.name);
     std::vector<std::string> segment = {"segment",  "--method",           d.name, "--depth", frame,
                                         "--labels", Path(d.name + ".png")};
@@ -142,7 +152,7 @@ TEST_F(RegistryCliTest, EveryDetectorSegmentsAndEvaluates) {
 
 TEST_F(RegistryCliTest, OneCellSweepRunsEveryDetector) {
   std::string methods;
-  for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+  for (const detectors::DetectorInfo& d : DepthDetectors()) {
     methods += (methods.empty() ? "\"" : ", \"") + d.name + "\"";
   }
   std::ofstream(Path("one.json")) << R"({"frames": 1, "scale": 0.25, "axes": {"scene": ["office"],
@@ -165,10 +175,10 @@ TEST_F(RegistryCliTest, OneCellSweepRunsEveryDetector) {
   }
   sqlite3_finalize(s);
   sqlite3_close(db);
-  for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+  for (const detectors::DetectorInfo& d : DepthDetectors()) {
     EXPECT_EQ(rows[d.name], 1) << d.name;
   }
-  EXPECT_EQ(rows.size(), detectors::Detectors().size());
+  EXPECT_EQ(rows.size(), DepthDetectors().size());
 }
 
 }  // namespace

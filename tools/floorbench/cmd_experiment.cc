@@ -22,6 +22,7 @@
 #include "tools/floorbench/commands.h"
 #include "tools/floorbench/detector_flags.h"
 #include "tools/floorbench/evaluate_dataset.h"
+#include "tools/floorbench/experiment_homography.h"
 #include "tools/floorbench/frames.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/recipes.h"
@@ -34,65 +35,13 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
 struct ExperimentArgs {
-  std::string name, out = "paper_report", data, scenes;
-  std::vector<std::string> set;  // METHOD.KEY=VALUE
-  int frames = 0;                // > 0: at most this many frames per shot
-  double scale = 1.0;            // image size factor
+  std::string name, out, data, scenes;  // out: "" = NAME_report
+  std::vector<std::string> set;         // METHOD.KEY=VALUE
+  int frames = 0;                       // > 0: at most this many frames per shot
+  double scale = 1.0;                   // image size factor
 };
 
 const std::vector<std::string> kDatasets = {"dataset1", "dataset2", "dataset3", "dataset4"};
-
-// What a dataset folder holds: nothing, a complete dataset made with these settings, one made
-// with others, or something that is not ours.
-enum class Found { kNothing, kMatching, kStale, kForeign };
-
-Found Inspect(const std::string& name, const fs::path& folder, const ExperimentArgs& args) {
-  if (!fs::exists(folder) || (fs::is_directory(folder) && fs::is_empty(folder))) {
-    return Found::kNothing;
-  }
-  const fs::path file = folder / "sequence.json";
-  if (!fs::is_regular_file(file)) return Found::kForeign;
-  Sequence sequence;
-  try {
-    sequence = ReadSequence(file.string());
-  } catch (const InputError&) {  // not a sequence.json of this format
-    return Found::kForeign;
-  }
-  // The frame count and image width the recipe gives under these --frames and --scale.
-  const sim::Recipe recipe = sim::ReadRecipe(sim::RecipePath(name, ScenesDir(args.scenes)));
-  const auto frames = static_cast<std::size_t>(sim::RecipeFrames(recipe, args.frames));
-  const int width = ScaledIntrinsics(KinectV1DepthIntrinsics(), args.scale).width;
-  const bool same = sequence.frames.size() == frames && sequence.depth_camera.width == width;
-  return same ? Found::kMatching : Found::kStale;
-}
-
-void MakeIfMissing(const std::string& name, const fs::path& folder, const ExperimentArgs& args) {
-  switch (Inspect(name, folder, args)) {
-    case Found::kMatching:
-      std::printf("reusing %s\n", folder.string().c_str());
-      return;
-    case Found::kForeign:
-      throw InputError(folder.string() +
-                       ": exists and is not a floorbench dataset (move it, or "
-                       "give --data another folder)");
-    case Found::kStale:
-      std::printf("re-rendering %s (made with other --frames or --scale)\n",
-                  folder.string().c_str());
-      fs::remove_all(folder);
-      break;
-    case Found::kNothing:
-      if (fs::exists(folder)) fs::remove(folder);
-      break;
-  }
-  MakeRecipeDataset({name, folder.string(), args.scenes, args.frames, args.scale, true});
-}
-
-// One shell word, whatever the path holds.
-std::string Quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 // The colour camera of frame i's shot, and where it sits relative to the depth camera.
 CameraIntrinsics RgbCamera(const Sequence& sequence, std::size_t i, const std::string& where,
@@ -117,7 +66,8 @@ void DrawOverlays(const fs::path& folder, const std::vector<EvaluationSummary>& 
   const CameraIntrinsics& depth_k = sequence.depth_camera;
   std::vector<std::unique_ptr<detectors::Detector>> methods;
   for (const char* name : {"a2", "vdisp", "plane"}) {
-    const detectors::DetectorInfo& info = detectors::FindDetector(name);
+    const detectors::DetectorInfo& info =
+        detectors::FindDetector(name, detectors::InputKind::kDepthFrame);
     for (const EvaluationSummary& e : evaluations) {
       if (e.method != name) continue;
       const auto options = detectors::ConfiguredOptions(
@@ -203,16 +153,18 @@ EvaluationSummary Evaluate(const std::string& name, const fs::path& folder,
   return e;
 }
 
-std::string Python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
-
 int RunExperiment(const ExperimentArgs& args) {
-  if (args.name != "paper") throw InputError("experiment: only 'paper' is defined");
+  if (args.name == "homography") {
+    return RunHomographyExperiment({args.out.empty() ? "homography_report" : args.out, args.data,
+                                    args.scenes, args.frames, args.set});
+  }
+  const std::string out_folder = args.out.empty() ? "paper_report" : args.out;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // our lines and the report script's, in order
-  const fs::path out(args.out);
-  if (fs::exists(out) && !fs::is_directory(out)) throw InputError(args.out + ": not a folder");
+  const fs::path out(out_folder);
+  if (fs::exists(out) && !fs::is_directory(out)) throw InputError(out_folder + ": not a folder");
   // experiment.json is written first (complete: false), so an interrupted run can resume.
   if (fs::exists(out) && !fs::is_empty(out) && !fs::is_regular_file(out / "experiment.json")) {
-    throw InputError(args.out + ": exists and holds something else (choose a new folder)");
+    throw InputError(out_folder + ": exists and holds something else (choose a new folder)");
   }
   // Every override checked before anything is rendered.
   for (const detectors::DetectorInfo& info : detectors::Detectors()) {
@@ -227,7 +179,7 @@ int RunExperiment(const ExperimentArgs& args) {
   std::vector<EvaluationSummary> dataset4;
   for (const std::string& name : kDatasets) {
     const fs::path folder = data / name;
-    MakeIfMissing(name, folder, args);
+    MakeRecipeIfMissing({name, folder.string(), args.scenes, args.frames, args.scale, true});
     for (const detectors::DetectorInfo& info : detectors::Detectors()) {
       if (info.input != detectors::InputKind::kDepthFrame) continue;
       // dataset4 mixes rigs: one calibration (A1's reference) cannot serve it, as in the paper.
@@ -271,10 +223,12 @@ void AddExperimentCommand(CLI::App* app, CommandRunner* runner) {
   CLI::App* cmd = app->add_subcommand(
       "experiment", "Reproduce a paper's experiments on the recipe datasets, with a report");
   ExperimentArgs& args = runner->Add(cmd, RunExperiment);
-  cmd->add_option("name", args.name, "paper (the depth paper's section 3)")
+  cmd->add_option(
+         "name", args.name,
+         "paper (the depth paper's section 3) or homography (the monocular paper's Fig. 3)")
       ->required()
-      ->check(CLI::IsMember({"paper"}));
-  cmd->add_option("--out", args.out, "Report folder")->capture_default_str();
+      ->check(CLI::IsMember({"paper", "homography"}));
+  cmd->add_option("--out", args.out, "Report folder (default NAME_report)");
   cmd->add_option("--data", args.data,
                   "Where the datasets are rendered or reused (default OUT/data)");
   AddRecipeOptions(cmd, &args.frames, &args.scale, &args.scenes);

@@ -51,7 +51,7 @@ struct Configured {
 
 Configured Configure(const SegmentArgs& args, const DepthImage& first_frame) {
   Configured c;
-  c.info = &detectors::FindDetector(args.method);
+  c.info = &detectors::FindDetector(args.method, detectors::InputKind::kDepthFrame);
   c.options =
       detectors::ConfiguredOptions(*c.info, FlagOverrides(args.options, args.threshold, args.set));
   if (c.info->calibration) {
@@ -156,7 +156,8 @@ int RunSegment(const SegmentArgs& args) {
 }
 
 int RunCalibrate(const CalibrateArgs& args) {
-  const DetectorInfo& info = detectors::FindDetector(args.method);
+  const DetectorInfo& info =
+      detectors::FindDetector(args.method, detectors::InputKind::kDepthFrame);
   if (!info.calibration) throw InputError("method " + info.name + " needs no calibration");
   std::vector<detectors::Override> overrides;
   if (args.loss_scale_m) {

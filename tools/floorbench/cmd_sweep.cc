@@ -88,7 +88,8 @@ std::vector<CellDetector> BuildCellDetectors(const std::vector<DetectConfig>& co
                                              const CameraIntrinsics& k) {
   std::vector<CellDetector> built;
   for (const DetectConfig& config : configs) {
-    const detectors::DetectorInfo& info = detectors::FindDetector(config.method);
+    const detectors::DetectorInfo& info =
+        detectors::FindDetector(config.method, detectors::InputKind::kDepthFrame);
     const auto options = detectors::ConfiguredOptions(info, config.overrides);
     CellDetector d;
     std::optional<detectors::Calibration> calibration;

@@ -17,6 +17,7 @@ void AddMethodOption(CLI::App* cmd, std::string* method) {
   std::vector<std::string> names;
   std::string list;
   for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+    if (d.input != detectors::InputKind::kDepthFrame) continue;  // floorbench homography's
     names.push_back(d.name);
     list += (list.empty() ? "" : " | ") + d.name;
   }
@@ -39,6 +40,7 @@ void AddThresholdOptions(CLI::App* cmd, ThresholdFlags* flags) {
   // The units and default modes are the registry's: each detector states its own once.
   std::string units, modes;
   for (const detectors::DetectorInfo& d : detectors::Detectors()) {
+    if (d.threshold_unit.empty()) continue;  // a detector without a depth band
     units += (units.empty() ? "" : ", ") + d.name + " " + d.threshold_unit;
     const nlohmann::json defaults = d.default_options()->ToJson();
     if (defaults.contains("threshold")) {

@@ -161,7 +161,7 @@ void Summarize(EvaluationSummary* s) {
 }  // namespace
 
 EvaluationSummary EvaluateDataset(const EvaluationOptions& o) {
-  const DetectorInfo& info = detectors::FindDetector(o.method);
+  const DetectorInfo& info = detectors::FindDetector(o.method, detectors::InputKind::kDepthFrame);
   const std::unique_ptr<Options> options = detectors::ConfiguredOptions(info, o.overrides);
   const Dataset d = OpenDataset(o);
   EvaluationSummary s;

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <optional>
 
+#include "core/camera.h"
+#include "core/sequence.h"
 #include "core/types.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/staged_folder.h"
@@ -66,6 +68,66 @@ RecipeDataset MakeRecipeDataset(const RecipeRequest& request) {
               summary.frames, summary.shots, summary.shots == 1 ? "" : "s", seconds,
               static_cast<double>(FolderBytes(out)) / 1e6, fs::absolute(out).string().c_str());
   return {summary, out};
+}
+
+namespace {
+
+// What a dataset folder holds: nothing, a complete dataset made with these settings, one made
+// with others, or something that is not ours.
+enum class Found { kNothing, kMatching, kStale, kForeign };
+
+Found Inspect(const RecipeRequest& args) {
+  const std::string& name = args.name;
+  const fs::path folder(args.out);
+  if (!fs::exists(folder) || (fs::is_directory(folder) && fs::is_empty(folder))) {
+    return Found::kNothing;
+  }
+  const fs::path file = folder / "sequence.json";
+  if (!fs::is_regular_file(file)) return Found::kForeign;
+  Sequence sequence;
+  try {
+    sequence = ReadSequence(file.string());
+  } catch (const InputError&) {  // not a sequence.json of this format
+    return Found::kForeign;
+  }
+  // The frame count and image width the recipe gives under these --frames and --scale.
+  const sim::Recipe recipe = sim::ReadRecipe(sim::RecipePath(name, ScenesDir(args.scenes)));
+  const auto frames = static_cast<std::size_t>(sim::RecipeFrames(recipe, args.frames));
+  const int width = ScaledIntrinsics(KinectV1DepthIntrinsics(), args.scale).width;
+  const bool same = sequence.frames.size() == frames && sequence.depth_camera.width == width;
+  return same ? Found::kMatching : Found::kStale;
+}
+
+}  // namespace
+
+void MakeRecipeIfMissing(const RecipeRequest& args) {
+  const fs::path folder(args.out);
+  switch (Inspect(args)) {
+    case Found::kMatching:
+      std::printf("reusing %s\n", folder.string().c_str());
+      return;
+    case Found::kForeign:
+      throw InputError(folder.string() +
+                       ": exists and is not a floorbench dataset (move it, or "
+                       "give --data another folder)");
+    case Found::kStale:
+      std::printf("re-rendering %s (made with other --frames or --scale)\n",
+                  folder.string().c_str());
+      fs::remove_all(folder);
+      break;
+    case Found::kNothing:
+      if (fs::exists(folder)) fs::remove(folder);
+      break;
+  }
+  MakeRecipeDataset(args);
+}
+
+std::string Python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
+
+std::string Quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
 }
 
 }  // namespace floorbench::cli

@@ -28,4 +28,12 @@ RecipeDataset MakeRecipeDataset(const RecipeRequest& request);
 // The scenes folder: --scenes, else $FLOORBENCH_SCENES, else the source tree's scenes/.
 std::string ScenesDir(const std::string& flag);
 
+// What experiments do: reuses request.out when it holds this recipe rendered with these frames
+// and scale, re-renders it when made with others, and refuses a folder that is not a dataset.
+void MakeRecipeIfMissing(const RecipeRequest& request);
+
+// One shell word, whatever the text holds; and the python3 that draws reports.
+std::string Quoted(const std::string& text);
+std::string Python();
+
 }  // namespace floorbench::cli

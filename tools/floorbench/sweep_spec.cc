@@ -102,7 +102,7 @@ SweepSpec ParseSweepSpec(const Json& j, const std::string& path) {
     s.methods.clear();
     for (const Json& x : List(a, "method", where)) {
       if (!x.is_string()) throw InputError(where + ": 'method' holds method names");
-      detectors::FindDetector(x.get<std::string>());
+      detectors::FindDetector(x.get<std::string>(), detectors::InputKind::kDepthFrame);
       s.methods.push_back(x.get<std::string>());
     }
   }
@@ -144,7 +144,8 @@ SweepSpec ParseSweepSpec(const Json& j, const std::string& path) {
 std::vector<DetectConfig> DetectConfigs(const SweepSpec& spec) {
   std::vector<DetectConfig> configs;
   for (const std::string& method : spec.methods) {
-    const detectors::DetectorInfo& info = detectors::FindDetector(method);
+    const detectors::DetectorInfo& info =
+        detectors::FindDetector(method, detectors::InputKind::kDepthFrame);
     std::vector<const SweepSpec::OptionAxis*> axes;
     for (const SweepSpec::OptionAxis& a : spec.option_axes) {
       if (a.method == method) axes.push_back(&a);

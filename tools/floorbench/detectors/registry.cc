@@ -13,6 +13,10 @@ std::vector<DetectorInfo>& Mutable() {
 
 }  // namespace
 
+Detection Detector::RunPair(const cv::Mat&, const cv::Mat&, const CameraIntrinsics&) const {
+  throw std::logic_error("RunPair on a detector of depth frames");
+}
+
 std::string_view InputKindName(InputKind kind) {
   return kind == InputKind::kDepthFrame ? "depth frame" : "image pair";
 }
@@ -48,6 +52,17 @@ const DetectorInfo& FindDetector(const std::string& name) {
   throw InputError("unknown method '" + name + "' (one of " + DetectorNames() + ")");
 }
 
+const DetectorInfo& FindDetector(const std::string& name, InputKind input) {
+  const DetectorInfo& info = FindDetector(name);
+  if (info.input != input) {
+    throw InputError(
+        "method '" + name + "' works on " + std::string(InputKindName(info.input)) + "s, not " +
+        std::string(InputKindName(input)) + "s" +
+        (info.input == InputKind::kImagePair ? " (floorbench homography runs it)" : ""));
+  }
+  return info;
+}
+
 Json LabelCounts(const LabelImage& labels) {
   // One branch-free pass (it vectorises): a report is made for every frame segment writes.
   long long ground = 0, obstacle = 0, drop_off = 0;
@@ -77,7 +92,8 @@ Json Report(const DetectorInfo& info, const Options& options, const Detector& de
   report["method"] = info.name;
   report["options"] = options.ToJson();
   report["threshold_unit"] = info.threshold_unit;
-  report["status"] = std::string(StatusName(r.status));
+  // A detector with statuses of its own (the monocular one) puts them in its model.
+  if (!report.contains("status")) report["status"] = std::string(StatusName(r.status));
   if (!r.message.empty()) report["message"] = r.message;
   report["reliable"] = r.reliable;
   report["milliseconds"] = detection.milliseconds();

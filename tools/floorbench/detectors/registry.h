@@ -84,6 +84,10 @@ class Detector {
  public:
   virtual ~Detector() = default;
   virtual Detection Run(const DepthImage& depth, const CameraIntrinsics& intrinsics) const = 0;
+  // Image-pair detectors (InputKind::kImagePair) run on two images (grey or colour, one size)
+  // instead; each kind's other entry point throws std::logic_error.
+  virtual Detection RunPair(const cv::Mat& first, const cv::Mat& second,
+                            const CameraIntrinsics& intrinsics) const;
   // The fitted model and fit statistics of a run (JSON), and a few words for a table.
   virtual Json Model(const Detection& detection) const = 0;
   virtual std::string Summary(const Detection& detection) const = 0;
@@ -110,7 +114,9 @@ struct DetectorInfo {
 bool Register(DetectorInfo info);
 const std::vector<DetectorInfo>& Detectors();               // by order, then name
 const DetectorInfo& FindDetector(const std::string& name);  // throws InputError naming all
-std::string DetectorNames();                                // "a1, a2, a3, vdisp, plane"
+// The same for a command that feeds one kind of input: another kind's detector is an InputError.
+const DetectorInfo& FindDetector(const std::string& name, InputKind input);
+std::string DetectorNames();  // "a1, a2, a3, vdisp, plane"
 
 // A detector's report of one run: method, options, model, status, reliability, timing, labels.
 Json Report(const DetectorInfo& info, const Options& options, const Detector& detector,
