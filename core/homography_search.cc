@@ -425,7 +425,7 @@ std::optional<HomographySearchResult> MotionCheck(const Problem& p, HomographySe
 }
 
 bool AnyCornerBelowHorizon(const CameraIntrinsics& k, const LevelRotation& r1, double margin) {
-  for (const Eigen::Vector2d corner :
+  for (const Eigen::Vector2d& corner :
        {Eigen::Vector2d(0, 0), Eigen::Vector2d(k.width - 1, 0), Eigen::Vector2d(0, k.height - 1),
         Eigen::Vector2d(k.width - 1, k.height - 1)}) {
     const auto n = NormalizePixel(corner, k, r1);

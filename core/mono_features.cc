@@ -335,7 +335,8 @@ std::vector<FeatureTrack> TrackLucasKanade(const cv::Mat1b& first, const cv::Mat
   const int levels1 = cv::buildOpticalFlowPyramid(first, pyramid1, window, o.lk_levels, true);
   const int levels2 = cv::buildOpticalFlowPyramid(second, pyramid2, window, o.lk_levels, true);
   const int levels = std::min(levels1, levels2);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, o.lk_iterations,
+                                  0.01);
   std::vector<cv::Point2f> forward, backward = corners;
   std::vector<std::uint8_t> status_forward, status_backward;
   std::vector<float> error;

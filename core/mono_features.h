@@ -24,8 +24,9 @@ struct FeatureOptions {
   int block_size = 3;          // Harris window
   double harris_k = 0.04;
   FeatureMatcher matcher = FeatureMatcher::kLucasKanade;
-  int lk_window_px = 21;         // Lucas-Kanade window side
+  int lk_window_px = 15;         // Lucas-Kanade window side
   int lk_levels = 3;             // pyramid levels above the image
+  int lk_iterations = 10;        // Lucas-Kanade iterations per level at most
   double max_fb_error_px = 0.5;  // forward-backward round trip, larger drops the track
   double orb_max_hamming = 64;   // ORB: a match's largest descriptor distance
   double orb_ratio = 0.8;        // ORB: Lowe's ratio test
@@ -47,6 +48,7 @@ void Fields(V& v, FeatureOptions& o) {
          "correspondences: pyramidal Lucas-Kanade or ORB descriptor matching");
   v.Int("lk_window_px", o.lk_window_px, Between(5, 101), "Lucas-Kanade window side, px");
   v.Int("lk_levels", o.lk_levels, Between(0, 8), "Lucas-Kanade pyramid levels");
+  v.Int("lk_iterations", o.lk_iterations, Between(1, 100), "Lucas-Kanade iterations per level");
   v.Num("max_fb_error_px", o.max_fb_error_px, Above(0), "forward-backward check, px");
   v.Num("orb_max_hamming", o.orb_max_hamming, Between(1, 256), "ORB: largest descriptor distance");
   v.Num("orb_ratio", o.orb_ratio, AboveUpTo(0, 1), "ORB: ratio test");

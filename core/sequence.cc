@@ -56,6 +56,18 @@ class Reader {
     return static_cast<int>(Whole(object, where, key, 0, std::numeric_limits<int>::max()));
   }
 
+  // An optional true or false (FileStorage reads JSON's true and false as 1 and 0).
+  bool Flag(const cv::FileNode& object, const std::string& where, const char* key,
+            bool fallback) const {
+    if (!object.isMap()) Fail(where, "must be a JSON object");
+    const cv::FileNode node = object[key];
+    if (node.empty()) return fallback;
+    if (!node.isInt() || (static_cast<int>(node) != 0 && static_cast<int>(node) != 1)) {
+      Fail(Join(where, key), "must be true or false");
+    }
+    return static_cast<int>(node) == 1;
+  }
+
   std::string String(const cv::FileNode& object, const std::string& where, const char* key) const {
     const cv::FileNode node = Get(object, where, key);
     if (!node.isString()) Fail(Join(where, key), "must be a string");
@@ -125,6 +137,7 @@ SequenceShot ReadShot(const Reader& r, const cv::FileNode& node, const std::stri
     rgb.intrinsics = r.Intrinsics(camera, in);
     rgb.depth_from_rgb = r.Transform(camera, in, "depth_from_rgb");
     rgb.exposure_used = r.Number(camera, in, "exposure_used");
+    rgb.grey = r.Flag(camera, in, "grey", false);  // datasets before it are colour
     shot.rgb_camera = rgb;
   }
   return shot;
@@ -165,6 +178,20 @@ std::string ParseProblem(const cv::Exception& e, const std::string& path) {
          where.substr(close + 3);
 }
 
+// RGB truth is per-pixel truth of the RGB camera: it needs that camera's intrinsics and poses.
+void CheckRgbTruth(const Reader& r, const Sequence& s) {
+  for (std::size_t k = 0; k < s.shots.size(); ++k) {
+    if (!s.shots[k].rgb_camera) {
+      r.Fail("shots[" + std::to_string(k) + "]", "no rgb_camera, but rgb_truth is true");
+    }
+  }
+  for (std::size_t i = 0; i < s.frames.size(); ++i) {
+    if (!s.frames[i].world_from_rgb) {
+      r.Fail("frames[" + std::to_string(i) + "]", "no world_from_rgb, but rgb_truth is true");
+    }
+  }
+}
+
 // root[key], which must be a JSON array.
 cv::FileNode Array(const Reader& r, const cv::FileNode& root, const char* key) {
   const cv::FileNode node = r.Get(root, "", key);
@@ -201,6 +228,7 @@ Sequence ReadSequence(const std::string& path) {
   s.depth_camera = r.Intrinsics(r.Get(root, "", "depth_camera"), "depth_camera");
   s.floor_y = r.Number(root, "", "floor_y");
   s.sensor = r.String(r.Get(root, "", "sensor"), "sensor", "name");
+  s.rgb_truth = r.Flag(root, "", "rgb_truth", false);  // datasets before it have none
   int i = 0;
   for (const cv::FileNode& shot : Array(r, root, "shots")) {
     s.shots.push_back(ReadShot(r, shot, "shots[" + std::to_string(i++) + "]"));
@@ -211,6 +239,7 @@ Sequence ReadSequence(const std::string& path) {
   for (const cv::FileNode& frame : Array(r, root, "frames")) {
     s.frames.push_back(ReadFrame(r, frame, "frames[" + std::to_string(i++) + "]", shots));
   }
+  if (s.rgb_truth) CheckRgbTruth(r, s);
   return s;
 }
 

@@ -25,6 +25,7 @@ struct SequenceRgbCamera {
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d depth_from_rgb = Eigen::Isometry3d::Identity();
   double exposure_used = 0;
+  bool grey = false;  // the frames in DATASET/rgb are 8-bit grey, not colour
 };
 
 struct SequenceShot {
@@ -64,13 +65,17 @@ struct Sequence {
   CameraIntrinsics depth_camera;
   double floor_y = 0;  // shot 0's
   std::string sensor;  // the depth sensor model's name
+  // DATASET/rgb_labels and DATASET/rgb_depth_gt hold the RGB camera's exact truth; then every
+  // shot has an rgb_camera and every frame a world_from_rgb.
+  bool rgb_truth = false;
   std::vector<SequenceShot> shots;
   std::vector<SequenceFrame> frames;
 };
 
 // Reads DATASET/sequence.json. Throws InputError naming the file and the problem: missing, not
 // JSON, another format tag, a missing or ill-typed field (with its JSON path, e.g.
-// "frames[3].world_from_camera"), unusable intrinsics, or a frame naming a shot that is not there.
+// "frames[3].world_from_camera"), unusable intrinsics, a frame naming a shot that is not there,
+// or rgb_truth without a shot's rgb_camera or a frame's world_from_rgb.
 Sequence ReadSequence(const std::string& path);
 
 }  // namespace floorbench

@@ -1,11 +1,13 @@
 #include "sim/dataset.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/depth_io.h"
 #include "core/plane_detector.h"
@@ -86,25 +88,58 @@ Json FrameJson(int i, int shot, const FramePose& f, const Shot& s, const RenderJ
   return frame;
 }
 
-// Colour frame i; a shot's first lit frame fixes its automatic exposure for the rest of the shot.
-void WriteRgbFrame(const RayCaster& caster, const Shot& s, const RenderJob& job, const FramePose& f,
-                   int i, const std::string& path, double* exposure) {
+// A scene's ray casters: `sensor` for the depth sensor and the shading, truth() for the RGB
+// camera's exact depth, which also has surfaces the depth sensor gets no return from (a copy of
+// the scene without no_return materials, made only when the scene has any).
+struct Casters {
+  std::unique_ptr<RayCaster> sensor;
+  std::unique_ptr<Scene> visible;
+  std::unique_ptr<RayCaster> visible_caster;
+  const RayCaster& truth() const { return visible_caster ? *visible_caster : *sensor; }
+};
+
+Casters MakeCasters(const Scene& scene, bool rgb) {
+  Casters c;
+  c.sensor = std::make_unique<RayCaster>(scene);
+  const bool any = std::any_of(scene.materials.begin(), scene.materials.end(),
+                               [](const Material& m) { return m.no_return; });
+  if (rgb && any) {
+    c.visible = std::make_unique<Scene>(scene);
+    for (Material& m : c.visible->materials) m.no_return = false;
+    c.visible_caster = std::make_unique<RayCaster>(*c.visible);
+  }
+  return c;
+}
+
+// Colour frame i and the RGB camera's exact truth (one ray per pixel centre, no sensor model); a
+// shot's first lit frame fixes its automatic exposure for the rest of the shot.
+void WriteRgbFrame(const Casters& casters, const Shot& s, const RenderJob& job, const FramePose& f,
+                   int i, const std::string& folder, double* exposure) {
+  namespace fs = std::filesystem;
+  const RayCaster& caster = *casters.sensor;
   const RgbCamera& camera = s.rig.rgb;
   const Eigen::Isometry3d world_from_rgb = f.camera.WorldFromCamera() * camera.DepthFromRgb();
   const cv::Mat3f radiance = RenderRadiance(caster, camera, world_from_rgb, s.scene->lights);
   const double used = FrameExposure(camera, radiance, exposure);
-  WriteImageAtomic(
-      ExposeRgb(radiance, used, camera.noise_sigma, (job.seed * 1000003u + i) ^ 0x5bd1e995u), path);
+  cv::Mat image =
+      ExposeRgb(radiance, used, camera.noise_sigma, (job.seed * 1000003u + i) ^ 0x5bd1e995u);
+  // Grey is the colour frame's own grey, so a grey dataset is its colour twin read as grey.
+  if (job.rgb_grey) cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);
+  WriteImageAtomic(image, (fs::path(folder) / "rgb" / FrameName(i, "png")).string());
+  const CastResult truth = casters.truth().Cast(camera.intrinsics, world_from_rgb);
+  WriteImageAtomic(truth.depth, (fs::path(folder) / "rgb_depth_gt" / FrameName(i, "exr")).string());
+  WriteImageAtomic(truth.labels, (fs::path(folder) / "rgb_labels" / FrameName(i, "png")).string());
 }
 
-Json ShotJson(const Shot& s, int first_frame, int frames, double exposure, bool rgb) {
+Json ShotJson(const Shot& s, int first_frame, int frames, double exposure, const RenderJob& job) {
   Json shot = {{"scene", s.scene_path},
                {"floor_y", s.scene->floor_y},
                {"rig", RigJson(s.rig)},
                {"first_frame", first_frame},
                {"frames", frames}};
-  if (rgb) {
+  if (job.render_rgb) {
     Json camera = RgbCameraJson(s.rig.rgb);
+    camera["grey"] = job.rgb_grey;
     camera["exposure_used"] = exposure;
     camera["depth_from_rgb"] = MatrixJson(s.rig.rgb.DepthFromRgb());
     camera["lights"] = s.scene->lights.empty() ? "default" : "scene";
@@ -140,16 +175,19 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
   namespace fs = std::filesystem;
   for (const char* sub : {"depth", "depth_gt", "labels"})
     fs::create_directories(fs::path(folder) / sub);
-  if (job.render_rgb) fs::create_directories(fs::path(folder) / "rgb");
+  if (job.render_rgb) {
+    for (const char* sub : {"rgb", "rgb_depth_gt", "rgb_labels"})
+      fs::create_directories(fs::path(folder) / sub);
+  }
   Json frames = Json::array(), shot_list = Json::array();
   int i = 0;
   // One BVH per scene, however many shots share it.
-  std::map<const Scene*, std::unique_ptr<RayCaster>> casters;
+  std::map<const Scene*, Casters> casters;
   for (std::size_t k = 0; k < shots.size(); ++k) {
     const Shot& s = shots[k];
-    std::unique_ptr<RayCaster>& built = casters[s.scene];
-    if (!built) built = std::make_unique<RayCaster>(*s.scene);
-    const RayCaster& caster = *built;
+    Casters& built = casters[s.scene];
+    if (!built.sensor) built = MakeCasters(*s.scene, job.render_rgb);
+    const RayCaster& caster = *built.sensor;
     double exposure = 0;
     const int first = i;
     for (const FramePose& f : planned[k]) {
@@ -162,14 +200,13 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
       WriteImageAtomic(exact.depth, (fs::path(folder) / "depth_gt" / FrameName(i, "exr")).string());
       WriteImageAtomic(exact.labels, (fs::path(folder) / "labels" / FrameName(i, "png")).string());
       if (job.render_rgb) {
-        WriteRgbFrame(caster, s, job, f, i,
-                      (fs::path(folder) / "rgb" / FrameName(i, "png")).string(), &exposure);
+        WriteRgbFrame(built, s, job, f, i, folder, &exposure);
       }
       frames.push_back(FrameJson(i, static_cast<int>(k), f, s, job));
       ++i;
       if (progress) progress(i, total);
     }
-    shot_list.push_back(ShotJson(s, first, i - first, exposure, job.render_rgb));
+    shot_list.push_back(ShotJson(s, first, i - first, exposure, job));
   }
   // Shot 0's scene, rig and camera at the top level: most datasets have one shot.
   Json sequence = {{"format", kSequenceFormat},
@@ -182,7 +219,13 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
                    {"labels", LabelsJson()},
                    {"shots", shot_list},
                    {"frames", frames}};
-  if (job.render_rgb) sequence["rgb_camera"] = shot_list[0]["rgb_camera"];
+  if (job.render_rgb) {
+    sequence["rgb_camera"] = shot_list[0]["rgb_camera"];
+    sequence["rgb_truth"] = true;  // rgb_labels/ and rgb_depth_gt/ are there
+    // For the monocular commands' --intrinsics.
+    WriteIntrinsics(shots[0].rig.rgb.intrinsics,
+                    (fs::path(folder) / "rgb_intrinsics.yaml").string());
+  }
   WriteTextAtomic(sequence.dump(2) + "\n", (fs::path(folder) / "sequence.json").string());
   return total;
 }

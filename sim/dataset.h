@@ -27,13 +27,17 @@ struct RenderJob {
   CameraIntrinsics depth_intrinsics;  // Kinect v1 depth camera by default
   DepthSensorModel sensor = DepthSensorModel::Kinect();
   std::uint32_t seed = 1;
-  bool render_rgb = true;  // each shot's rig RGB camera into DIR/rgb
+  bool render_rgb = true;  // each shot's rig RGB camera into DIR/rgb, with its exact truth
+  bool rgb_grey = false;   // the RGB frames as 8-bit grey (BGR to grey of the colour frame)
 };
 
 // Writes DIR/sequence.json, DIR/depth/NNNNNN.png (uint16 mm, 0 = invalid), DIR/depth_gt/NNNNNN.exr
 // (float32 metres, exact, 0 where no surface), DIR/labels/NNNNNN.png and, with render_rgb,
-// DIR/rgb/NNNNNN.png (8-bit colour) into `folder`, which must exist. `progress` is called after
-// each frame with the number done. Returns the frame count. Throws InputError for a bad shot.
+// DIR/rgb/NNNNNN.png (8-bit colour, or grey with rgb_grey), the RGB camera's exact truth
+// DIR/rgb_labels/NNNNNN.png and DIR/rgb_depth_gt/NNNNNN.exr (the surface each pixel centre's ray
+// hits: its label and z-depth, no sensor model) and DIR/rgb_intrinsics.yaml (shot 0's RGB
+// camera), into `folder`, which must exist. `progress` is called after each frame with the number
+// done. Returns the frame count. Throws InputError for a bad shot.
 int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const std::string& folder,
                    const std::function<void(int done, int total)>& progress = {});
 

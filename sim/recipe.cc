@@ -80,7 +80,9 @@ int RecipeFrames(const Recipe& recipe, int max_frames) {
 Recipe ReadRecipe(const std::string& path) {
   const Json j = ReadJsonFile(path, "no such recipe file");
   if (!j.is_object()) throw InputError(path + ": a recipe is a JSON object");
-  JsonOnlyKeys(j, {"name", "description", "sensor", "seed", "ground_only", "rgb", "shots"}, path);
+  JsonOnlyKeys(j,
+               {"name", "description", "sensor", "seed", "ground_only", "rgb", "rgb_grey", "shots"},
+               path);
   Recipe r;
   r.folder = fs::path(path).parent_path().string();
   r.name = Text(j, "name", fs::path(path).stem().string(), path);
@@ -89,6 +91,8 @@ Recipe ReadRecipe(const std::string& path) {
   r.seed = static_cast<std::uint32_t>(JsonWholeNumber(j, "seed", 1, 0, 1 << 30, path));
   r.ground_only = Flag(j, "ground_only", r.ground_only, path);
   r.rgb = Flag(j, "rgb", r.rgb, path);
+  r.rgb_grey = Flag(j, "rgb_grey", r.rgb_grey, path);
+  if (r.rgb_grey && !r.rgb) throw InputError(path + ": 'rgb_grey' needs 'rgb': true");
   if (!j.contains("shots") || !j["shots"].is_array() || j["shots"].empty()) {
     throw InputError(path + ": 'shots' must be a non-empty array");
   }
@@ -138,6 +142,7 @@ MakeSummary MakeDataset(const Recipe& recipe, const MakeOptions& options, const 
       ReadSensorModel(named ? recipe.sensor : (fs::path(recipe.folder) / recipe.sensor).string());
   job.seed = recipe.seed;
   job.render_rgb = recipe.rgb && options.rgb;
+  job.rgb_grey = recipe.rgb_grey;
   // Scenes load once each, before anything renders, so a bad one fails early.
   std::vector<std::string> paths;
   std::vector<Scene> scenes;

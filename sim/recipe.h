@@ -28,14 +28,15 @@ int RecipeFrames(const Recipe& recipe, int max_frames = 0);
 
 // A recipe file (scenes/recipes/NAME.json), documented in docs/datasets.md:
 //   {"name": "...", "description": "...", "sensor": "kinect", "seed": 1, "ground_only": true,
-//    "rgb": true, "shots": [{"scene": "office", "rig": {...}, "trajectory": {...},
-//                            "frames": 300}, ...]}
+//    "rgb": true, "rgb_grey": false,
+//    "shots": [{"scene": "office", "rig": {...}, "trajectory": {...}, "frames": 300}, ...]}
 struct Recipe {
   std::string name, description;
   std::string sensor = "kinect";  // a preset name or a sensor file beside the recipe
   std::uint32_t seed = 1;
   bool ground_only = true;  // also render DIR/ground_only: the floor alone, for A1's calibration
   bool rgb = true;
+  bool rgb_grey = false;  // the RGB frames as 8-bit grey; needs rgb
   std::vector<RecipeShot> shots;
   std::string folder;  // the recipe file's folder: scene and sensor paths resolve from it
 };

@@ -116,6 +116,53 @@ TEST_F(SequenceTest, RgbIsOptional) {
   EXPECT_FALSE(s.frames[0].world_from_rgb.has_value());
 }
 
+TEST_F(SequenceTest, OlderDatasetsHaveNoRgbTruthAndColourFrames) {
+  const Sequence s = ReadSequence(WriteText("sequence.json", GoodSequence()));
+  EXPECT_FALSE(s.rgb_truth);
+  ASSERT_TRUE(s.shots[0].rgb_camera.has_value());
+  EXPECT_FALSE(s.shots[0].rgb_camera->grey);
+}
+
+// What sim/dataset.cc writes since the RGB camera has its own truth, and grey frames on request.
+std::string WithRgbTruth(const std::string& text, const std::string& truth = "true") {
+  return Replaced(Replaced(text, R"("seed": 4000000000,)",
+                           R"("seed": 4000000000, "rgb_truth": )" + truth + ","),
+                  R"("exposure_used": 0.125,)", R"("exposure_used": 0.125, "grey": true,)");
+}
+
+TEST_F(SequenceTest, ReadsRgbTruthAndGrey) {
+  const Sequence s = ReadSequence(WriteText("sequence.json", WithRgbTruth(GoodSequence())));
+  EXPECT_TRUE(s.rgb_truth);
+  ASSERT_TRUE(s.shots[0].rgb_camera.has_value());
+  EXPECT_TRUE(s.shots[0].rgb_camera->grey);
+  const Sequence colour =
+      ReadSequence(WriteText("colour.json", Replaced(WithRgbTruth(GoodSequence(), "false"),
+                                                     R"("grey": true)", R"("grey": false)")));
+  EXPECT_FALSE(colour.rgb_truth);
+  EXPECT_FALSE(colour.shots[0].rgb_camera->grey);
+}
+
+TEST_F(SequenceTest, BadRgbTruthNamesTheField) {
+  ExpectInputError("truth_number.json", WithRgbTruth(GoodSequence(), "2"),
+                   {"rgb_truth", "true or false"});
+  ExpectInputError("truth_text.json", WithRgbTruth(GoodSequence(), R"("yes")"),
+                   {"rgb_truth", "true or false"});
+  ExpectInputError("grey_text.json",
+                   Replaced(WithRgbTruth(GoodSequence()), R"("grey": true)", R"("grey": "no")"),
+                   {"shots[0].rgb_camera.grey", "true or false"});
+  // Truth of an RGB camera the file does not describe.
+  ExpectInputError("truth_no_camera.json",
+                   Replaced(WithRgbTruth(GoodSequence()), R"("rgb_camera")", R"("camera")"),
+                   {"shots[0]", "no rgb_camera", "rgb_truth"});
+  const std::string text = WithRgbTruth(GoodSequence());
+  const std::size_t second = text.find(R"("world_from_rgb")", text.find(R"("index": 1)"));
+  ASSERT_NE(second, std::string::npos);
+  std::string one_pose_short = text;
+  one_pose_short.replace(second, 16, R"("world_from_rgx")");
+  ExpectInputError("truth_no_pose.json", one_pose_short,
+                   {"frames[1]", "no world_from_rgb", "rgb_truth"});
+}
+
 TEST_F(SequenceTest, BadInputNamesTheFileAndTheField) {
   ExpectInputErrorAt(Path("missing.json"), {"not found"});
   ExpectInputError("corrupt.json", R"({"format": "floorbench-sequence/1", "frames": [)",

@@ -4,9 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/sequence.h"
 #include "sim/trajectory.h"
 #include "tests/testing/meshes.h"
@@ -140,6 +146,97 @@ TEST_F(DatasetTest, WithoutRgbTheSequenceHasNoRgbCamera) {
   EXPECT_FALSE(s.shots[0].rgb_camera.has_value());
   ASSERT_EQ(s.frames.size(), 1u);
   EXPECT_FALSE(s.frames[0].world_from_rgb.has_value());
+}
+
+std::string Bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << path;
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST_F(DatasetTest, RgbTruthHasTheRgbCamerasSizeAndIntrinsics) {
+  // The box absorbs the projector's light: the depth sensor has no return there, the RGB camera
+  // still sees it and its truth has its depth.
+  Scene room = Room(0.0f);
+  Material absorbing;
+  absorbing.no_return = true;
+  room.materials = {absorbing};
+  room.meshes[1].material = 0;
+  Shot shot;
+  shot.scene = &room;
+  shot.scene_path = "room.glb";
+  shot.rig = SmallRig(0.6, 20, 0);
+  shot.rig.rgb.intrinsics = ScaledIntrinsics(KinectV1RgbIntrinsics(), 0.2);  // 128 x 96
+  shot.frames = 2;
+  ASSERT_EQ(RenderSequence({shot}, SmallJob(/*rgb=*/true), dir_.string()), 2);
+  const Sequence s = ReadSequence(Path("sequence.json"));
+  EXPECT_TRUE(s.rgb_truth);
+  ASSERT_TRUE(s.shots[0].rgb_camera.has_value());
+  EXPECT_FALSE(s.shots[0].rgb_camera->grey);
+  ExpectSameIntrinsics(ReadIntrinsics(Path("rgb_intrinsics.yaml")), shot.rig.rgb.intrinsics);
+  for (const char* frame : {"000000", "000001"}) {
+    const cv::Mat rgb = cv::imread(Path("rgb/") + frame + ".png", cv::IMREAD_UNCHANGED);
+    const cv::Mat labels = cv::imread(Path("rgb_labels/") + frame + ".png", cv::IMREAD_UNCHANGED);
+    const cv::Mat depth = cv::imread(Path("rgb_depth_gt/") + frame + ".exr", cv::IMREAD_UNCHANGED);
+    EXPECT_EQ(rgb.type(), CV_8UC3);
+    ASSERT_EQ(labels.type(), CV_8UC1);
+    ASSERT_EQ(depth.type(), CV_32FC1);
+    for (const cv::Mat& image : {rgb, labels, depth}) {
+      EXPECT_EQ(image.cols, 128);
+      EXPECT_EQ(image.rows, 96);
+    }
+    // The floor below, the box ahead, nothing above the room's horizon; depth where a surface is.
+    EXPECT_GT(cv::countNonZero(labels == ToByte(Label::kGround)), 0);
+    EXPECT_GT(cv::countNonZero(labels == ToByte(Label::kObstacle)), 0);
+    EXPECT_TRUE(cv::countNonZero((labels != 0) != (depth > 0)) == 0) << frame;
+    const cv::Mat sensor_labels =
+        cv::imread(Path("labels/") + frame + ".png", cv::IMREAD_UNCHANGED);
+    const cv::Mat exact = cv::imread(Path("depth_gt/") + frame + ".exr", cv::IMREAD_UNCHANGED);
+    const cv::Mat box = sensor_labels == ToByte(Label::kObstacle);
+    EXPECT_GT(cv::countNonZero(box), 0);
+    EXPECT_EQ(cv::countNonZero(box & (exact > 0)), 0) << "the depth camera saw the absorbing box";
+  }
+}
+
+TEST_F(DatasetTest, GreyFramesAreTheColourFramesGreyAndTheDepthIsUntouched) {
+  const Scene room = Room(0.0f);
+  Shot shot;
+  shot.scene = &room;
+  shot.scene_path = "room.glb";
+  shot.rig = SmallRig(0.6, 20, 0);
+  shot.frames = 2;
+  RenderJob grey = SmallJob(/*rgb=*/true);
+  grey.rgb_grey = true;
+  const std::string none = Path("none"), colour = Path("colour"), g = Path("grey");
+  for (const std::string& folder : {none, colour, g}) std::filesystem::create_directories(folder);
+  RenderSequence({shot}, SmallJob(/*rgb=*/false), none);
+  RenderSequence({shot}, SmallJob(/*rgb=*/true), colour);
+  RenderSequence({shot}, grey, g);
+  const Sequence s = ReadSequence(g + "/sequence.json");
+  ASSERT_TRUE(s.shots[0].rgb_camera.has_value());
+  EXPECT_TRUE(s.shots[0].rgb_camera->grey);
+  EXPECT_FALSE(ReadSequence(none + "/sequence.json").rgb_truth);
+  for (const char* file : {"/rgb_labels", "/rgb_depth_gt", "/rgb", "/rgb_intrinsics.yaml"}) {
+    EXPECT_FALSE(std::filesystem::exists(none + file)) << file;
+  }
+  for (const char* frame : {"000000", "000001"}) {
+    const cv::Mat c = cv::imread(colour + "/rgb/" + frame + ".png", cv::IMREAD_UNCHANGED);
+    const cv::Mat y = cv::imread(g + "/rgb/" + frame + ".png", cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(c.type(), CV_8UC3);
+    ASSERT_EQ(y.type(), CV_8UC1);
+    cv::Mat expected;
+    cv::cvtColor(c, expected, cv::COLOR_BGR2GRAY);
+    EXPECT_EQ(cv::countNonZero(expected != y), 0) << frame;
+    // What the depth detectors read does not depend on the RGB camera's options.
+    for (const std::string& depth_file :
+         {std::string("/depth/") + frame + ".png", std::string("/depth_gt/") + frame + ".exr",
+          std::string("/labels/") + frame + ".png"}) {
+      const std::string reference = Bytes(none + depth_file);
+      EXPECT_FALSE(reference.empty());
+      EXPECT_TRUE(Bytes(colour + depth_file) == reference) << depth_file;
+      EXPECT_TRUE(Bytes(g + depth_file) == reference) << depth_file;
+    }
+  }
 }
 
 }  // namespace

@@ -25,8 +25,8 @@ using DatasetCliTest = test::CliTestBase;
 TEST_F(DatasetCliTest, ListsEveryRecipe) {
   const test::Outcome run = Floorbench("dataset list");
   ASSERT_EQ(run.code, 0) << run.err;
-  for (const char* name :
-       {"dataset1", "dataset2", "dataset3", "dataset4", "mono_drive", "mono_checkerboard"}) {
+  for (const char* name : {"dataset1", "dataset2", "dataset3", "dataset4", "mono_drive",
+                           "mono_checkerboard", "mono_virtual_plane", "mono_turns"}) {
     EXPECT_NE(run.out.find(name), std::string::npos) << name;
   }
 }
