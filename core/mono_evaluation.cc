@@ -64,12 +64,23 @@ void ScoreMask(const GroundMask& mask, const PairGroundTruth& truth, const Eigen
 }  // namespace
 
 cv::Mat1f ParallaxImage(const PairGroundTruth& truth, const Eigen::Matrix3d& h) {
+  // Per pixel x with depth z: image 2 sees K (R K⁻¹ x z + t) = z (K R K⁻¹) x + K t.
+  const Eigen::Isometry3d second_from_first =
+      truth.world_from_camera2.inverse() * truth.world_from_camera1;
   const Eigen::Matrix3d at_infinity = InfiniteHomography(truth);
+  const Eigen::Vector3d shift = KMatrix(truth.k) * second_from_first.translation();
   cv::Mat1f out(truth.depth.size(), 0.f);
   for (int r = 0; r < out.rows; ++r) {
     for (int c = 0; c < out.cols; ++c) {
-      out(r, c) = static_cast<float>(
-          std::min(1e6, PixelParallax({c, r}, truth.depth(r, c), truth, h, at_infinity)));
+      const Eigen::Vector3d x(c, r, 1);
+      const float z = truth.depth(r, c);
+      const Eigen::Vector3d seen =
+          z > 0 ? Eigen::Vector3d(z * (at_infinity * x) + shift) : Eigen::Vector3d(at_infinity * x);
+      const Eigen::Vector3d floor = h * x;
+      const double parallax = seen.z() > 1e-9 && std::abs(floor.z()) > 1e-12
+                                  ? (seen.hnormalized() - floor.hnormalized()).norm()
+                                  : 1e6;  // behind view 2: decidable
+      out(r, c) = static_cast<float>(std::min(1e6, parallax));
     }
   }
   return out;
@@ -108,8 +119,12 @@ PairScore ScorePair(const MonoGroundResult& result, const PairGroundTruth& truth
   s.yaw_error_deg = std::abs(s.found.yaw_left_deg - s.truth.yaw_left_deg);
   s.forward_error = std::abs(s.found.forward_over_height - s.truth.forward_over_height);
   s.right_error = std::abs(s.found.right_over_height - s.truth.right_over_height);
-  s.virtual_plane = s.inlier_precision < 0.5 || s.yaw_error_deg > options.max_yaw_error_deg ||
-                    std::hypot(s.forward_error, s.right_error) > options.max_translation_error;
+  // The translation bound is relative: a drive's step is a few percent of d.
+  const double step = std::hypot(s.truth.forward_over_height, s.truth.right_over_height);
+  s.virtual_plane =
+      s.inlier_precision < 0.5 || s.yaw_error_deg > options.max_yaw_error_deg ||
+      std::hypot(s.forward_error, s.right_error) > options.max_translation_error * step;
+  s.mixed_plane = said_ground > 0 && 1.0 - s.inlier_precision > options.max_mixed_share;
   ScoreMask(result.mask, truth, pair.homography, options, &s);
   return s;
 }

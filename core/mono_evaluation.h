@@ -18,10 +18,13 @@ namespace floorbench {
 
 struct MonoScoringOptions {
   double min_parallax_px = 2.0;  // a non-floor point is decidable from this parallax on
-  // A pair is a virtual-plane win when its model's inliers are mostly not floor, or its motion
-  // is off by more than these bounds.
+  // A pair is a virtual-plane win when its model's inliers are mostly (> 50 %) not floor, or its
+  // motion is off by more than these bounds.
   double max_yaw_error_deg = 1.0;
-  double max_translation_error = 0.02;  // |Δ(forward, right)| / d
+  double max_translation_error = 0.25;  // |Δ(forward, right)| over the true |(forward, right)|
+  // A mixed plane: more than this share of the model's decidable inliers is off the floor (the
+  // paper's "virtual plane that contains some ground points and some obstacle points").
+  double max_mixed_share = 0.1;
   void Check() const { CheckFields(*this); }
 };
 
@@ -32,7 +35,10 @@ void Fields(V& v, MonoScoringOptions& o) {
   v.Num("max_yaw_error_deg", o.max_yaw_error_deg, Above(0),
         "yaw error beyond which a pair counts as a virtual-plane win, deg");
   v.Num("max_translation_error", o.max_translation_error, Above(0),
-        "translation error (over d) beyond which a pair counts as a virtual-plane win");
+        "translation error, relative to the true translation, beyond which a pair counts as a "
+        "virtual-plane win");
+  v.Num("max_mixed_share", o.max_mixed_share, Between(0, 1),
+        "share of off-floor inliers beyond which a model is a mixed plane");
 }
 
 // The truth of one pair as the dataset holds it: view 1's exact labels and z-depth in the camera
@@ -58,6 +64,7 @@ struct PairScore {
   int undecidable = 0;          // features off the floor with parallax below the bound
   double inlier_precision = 0;  // of the winning model's decidable inliers
   bool virtual_plane = false;   // mostly-not-floor winner or motion beyond the bounds
+  bool mixed_plane = false;     // more than max_mixed_share of the inliers off the floor
   PlanarMotion truth, found;
   double yaw_error_deg = 0, forward_error = 0, right_error = 0;  // |found - truth|
   // Dense mask over the pixels it decided and that are decidable.

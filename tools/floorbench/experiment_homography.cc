@@ -15,6 +15,7 @@
 #include "core/r1_calibration.h"
 #include "core/sequence.h"
 #include "tools/floorbench/detector_flags.h"
+#include "tools/floorbench/detectors/homography.h"
 #include "tools/floorbench/detectors/overrides.h"
 #include "tools/floorbench/evaluate_pairs.h"
 #include "tools/floorbench/mono_overlay.h"
@@ -84,7 +85,14 @@ void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string
   const CameraIntrinsics k = ReadIntrinsics((dataset / "rgb_intrinsics.yaml").string());
   const detectors::DetectorInfo& info =
       detectors::FindDetector("homography", detectors::InputKind::kImagePair);
-  const detectors::Calibration r1 = info.calibration->read(r1_path);
+  const Sequence sequence = ReadSequence((dataset / "sequence.json").string());
+  const detectors::Calibration r1 =
+      r1_path.empty() ? detectors::HomographyCalibration(
+                            LevelRotationOfPose(*sequence.frames.at(row.first).world_from_rgb,
+                                                sequence.floor_y),
+                            "truth")
+                      : info.calibration->read(r1_path);
+  const LevelRotation& level = std::any_cast<const LevelRotation&>(r1.data);
   std::vector<cv::Mat> tiles;
   for (const std::string& search : kSearches) {
     std::vector<detectors::Override> overrides = base;
@@ -92,7 +100,7 @@ void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string
     const auto options = detectors::ConfiguredOptions(info, overrides);
     const auto detector = info.build(*options, &r1);
     const detectors::Detection d = detector->RunPair(first, second, k);
-    cv::Mat3b tile = MonoOverlay(first, *d.As<MonoGroundResult>());
+    cv::Mat3b tile = MonoOverlay(first, *d.As<MonoGroundResult>(), k, level);
     cv::putText(tile, search, {10, tile.rows - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.8,
                 cv::Scalar(255, 255, 255), 2);
     tiles.push_back(tile);
@@ -102,6 +110,16 @@ void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string
   cv::hconcat(tiles[2], tiles[3], bottom);
   cv::vconcat(top, bottom, montage);
   WriteImageAtomic(montage, out.string());
+}
+
+// The board's R1 serves a recipe whose robot carries the camera as in the board recipe; one with
+// another rig gets its own R1 from the truth (a perfect calibration), said in the report.
+std::string R1For(const fs::path& dataset, const fs::path& board, const std::string& r1_path) {
+  const SequenceRig a = ReadSequence((dataset / "sequence.json").string()).shots.at(0).rig;
+  const SequenceRig b = ReadSequence((board / "sequence.json").string()).shots.at(0).rig;
+  const bool same = a.height_m == b.height_m && a.pitch_deg == b.pitch_deg &&
+                    a.roll_deg == b.roll_deg && a.yaw_offset_deg == b.yaw_offset_deg;
+  return same ? r1_path : "";
 }
 
 }  // namespace
@@ -134,10 +152,11 @@ int RunHomographyExperiment(const HomographyExperimentArgs& args) {
   Json runs = Json::array();
   for (const std::string& name : kRecipes) {
     std::optional<PairEvaluationSummary> unconstrained;
+    const std::string r1_used = R1For(data / name, data / kBoardRecipe, r1_path);
     for (const std::string& search : kSearches) {
       PairEvaluationOptions o;
       o.dataset = (data / name).string();
-      o.r1 = r1_path;
+      o.r1 = r1_used;
       o.overrides = base;
       o.overrides.push_back({"search.method", search, "experiment"});
       std::optional<ProgressBar> bar;
@@ -153,12 +172,15 @@ int RunHomographyExperiment(const HomographyExperimentArgs& args) {
       std::printf("%-20s %-13s precision %.3f recall %.3f virtual-plane rate %.3f\n", name.c_str(),
                   search.c_str(), m.value("precision", 0.0), m.value("recall", 0.0),
                   m.value("virtual_plane_rate", 0.0));
-      runs.push_back({{"recipe", name}, {"search", search}, {"report", "eval/" + run}});
+      runs.push_back({{"recipe", name},
+                      {"search", search},
+                      {"r1", r1_used.empty() ? "truth" : "R1.json"},
+                      {"report", "eval/" + run}});
       if (search == "unconstrained") unconstrained = std::move(e);
     }
     if (unconstrained && !unconstrained->rows.empty()) {
       const PairRow& row = unconstrained->rows[PairToDraw(*unconstrained)];
-      DrawOverlays(data / name, row, r1_path, base, out / ("fig3_" + name + "_overlays.jpg"));
+      DrawOverlays(data / name, row, r1_used, base, out / ("fig3_" + name + "_overlays.jpg"));
     }
   }
   const double seconds =
