@@ -24,9 +24,9 @@ struct FeatureOptions {
   int block_size = 3;          // Harris window
   double harris_k = 0.04;
   FeatureMatcher matcher = FeatureMatcher::kLucasKanade;
-  int lk_window_px = 15;         // Lucas-Kanade window side
+  int lk_window_px = 9;          // Lucas-Kanade window side (15-21: steadier on noisy images)
   int lk_levels = 3;             // pyramid levels above the image
-  int lk_iterations = 10;        // Lucas-Kanade iterations per level at most
+  int lk_iterations = 5;         // Lucas-Kanade iterations per level at most
   double max_fb_error_px = 0.5;  // forward-backward round trip, larger drops the track
   double orb_max_hamming = 64;   // ORB: a match's largest descriptor distance
   double orb_ratio = 0.8;        // ORB: Lowe's ratio test

@@ -14,9 +14,10 @@ using AddCommand = void (*)(CLI::App* app, CommandRunner* runner);
 
 // Every subcommand, in the order floorbench --help lists them.
 constexpr AddCommand kCommands[] = {
-    AddDemoCommand,         AddCalibrateCommand, AddRenderCommand,  AddEvalCommand,
-    AddExperimentCommand,   AddSweepCommand,     AddDatasetCommand, AddPreviewCommand,
-    AddNoiseProfileCommand, AddScenegenCommand,  AddSegmentCommand, AddMethodsCommand, AddCalibrateR1Command, AddHomographyCommand,
+    AddDemoCommand,         AddCalibrateCommand,  AddRenderCommand,  AddEvalCommand,
+    AddExperimentCommand,   AddSweepCommand,      AddDatasetCommand, AddPreviewCommand,
+    AddNoiseProfileCommand, AddScenegenCommand,   AddSegmentCommand, AddMethodsCommand,
+    AddCalibrateR1Command,  AddHomographyCommand,
 };
 
 }  // namespace

@@ -87,6 +87,12 @@ class MonoDetector : public Detector {
           {r.search.homography(row, 0), r.search.homography(row, 1), r.search.homography(row, 2)});
     }
     j["homography"] = h;
+    // Without a model there is no motion: null, not a zero a reader would take for standing still.
+    if (r.mono_status != MonoStatus::kOk) {
+      const Json motion = MotionJson(r);
+      for (const auto& item : motion.items()) j[item.key()] = nullptr;
+      j["homography"] = nullptr;
+    }
     j["r1"] = r1_.source;
     j["stage_ms"] = {{"features", r.features_ms},
                      {"tracking", r.tracking_ms},
