@@ -131,12 +131,13 @@ GroundMotion Refine(const Problem& p, const GroundMotion& start, const std::vect
   Eigen::Matrix3d k_matrix;
   k_matrix << p.k->fx, 0, p.k->cx, 0, p.k->fy, p.k->cy, 0, 0, 1;
   const Eigen::Matrix3d kr_full = k_matrix * p.r1->camera_from_level;
+  // Huber acts on the squared norm of a track's 4 residuals, 2 e² at a symmetric error e.
   const double scale = p.options->huber_px;
   for (std::size_t i = 0; i < inlier.size(); ++i) {
     if (!inlier[i]) continue;
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TransferCost, 4, 3>(
                                  new TransferCost(p.n1[i], p.n2[i], kr_full)),
-                             new ceres::HuberLoss(scale), m);
+                             new ceres::HuberLoss(std::sqrt(2.0) * scale), m);
   }
   if (problem.NumResidualBlocks() < 3) return start;
   ceres::Solver::Options solver;
@@ -184,7 +185,7 @@ Best TwoPointRansac(const Problem& p) {
     for (int lo = 0; lo < o.lo_iterations; ++lo) {
       const std::optional<GroundMotion> refit = SolveOn(p, members);
       if (!refit || refit->TranslationOverHeight() < o.min_translation) {
-        ground = lo > 0;
+        ground = false;  // the consensus itself has no translation
         break;
       }
       const int grown = CountGroundInliers(p, *refit, &inlier);
@@ -277,10 +278,17 @@ std::optional<GroundFormFit> FitOn(const Problem& p, const std::vector<int>& ids
   const std::optional<Eigen::Matrix3d> h = Dlt(a, b);
   if (!h) return std::nullopt;
   GroundFormFit fit = FitGroundForm(*h);
-  if (!fit.valid || fit.deviation > p.options->max_form_deviation) return std::nullopt;
-  // It fits: eq. 9's parameters by least squares on the same points, not by reading entries of a
-  // noisy Ĥ.
+  if (!fit.valid) return std::nullopt;
   if (const std::optional<GroundMotion> m = SolveGroundMotion(a, b)) fit.motion = *m;
+  if (ids.size() <= 5) {
+    // "Fits eq. 9": the constrained model reproduces its own sample to within inlier_px.
+    const Eigen::Matrix3d g = fit.motion.Pixel(*p.k, *p.r1), gi = g.inverse();
+    for (const int i : ids)
+      if (!(SymmetricTransferError(g, gi, p.x1[i], p.x2[i]) <= p.options->inlier_px))
+        return std::nullopt;
+  } else if (fit.deviation > p.options->max_form_deviation) {
+    return std::nullopt;
+  }
   if (fit.motion.TranslationOverHeight() < p.options->min_translation) return std::nullopt;
   return fit;
 }
@@ -394,7 +402,8 @@ double Median(std::vector<double> x) {
 
 // Before any search: does the pair carry translation at all? Rotation alone moves every level ray
 // by R_y(θ); fit θ robustly and see how many tracks it explains.
-std::optional<HomographySearchResult> MotionCheck(const Problem& p, HomographySearchResult result) {
+std::optional<HomographySearchResult> MotionCheck(const Problem& p, HomographySearchResult result,
+                                                  GroundMotion* defer = nullptr) {
   const HomographySearchOptions& o = *p.options;
   std::vector<double> flow, angles;
   for (std::size_t i = 0; i < p.x1.size(); ++i) {
@@ -412,6 +421,10 @@ std::optional<HomographySearchResult> MotionCheck(const Problem& p, HomographySe
   GroundMotion rotation{Median(angles), 0, 0};
   std::vector<char> inlier;
   const int fit = CountInliers(p, rotation.Pixel(*p.k, *p.r1), false, &inlier);
+  if (defer != nullptr) {
+    *defer = rotation;
+    return std::nullopt;
+  }
   if (fit >= o.rotation_share * static_cast<double>(p.x1.size())) {
     result.status = MonoStatus::kPureRotation;
     result.motion = rotation;
@@ -449,10 +462,26 @@ HomographySearchResult Search(const Problem& p, HomographySearchResult result) {
                      " deg) puts the whole image above the horizon: no floor can be in view";
     return result;
   }
-  if (auto stopped = MotionCheck(p, result)) return *stopped;
-  if (o.method == HomographyMethod::kUnconstrained || o.method == HomographyMethod::kUsac) {
-    return Unconstrained(p, result);
-  }
+  const bool baseline =
+      o.method == HomographyMethod::kUnconstrained || o.method == HomographyMethod::kUsac;
+  GroundMotion rotation;
+  if (auto stopped = MotionCheck(p, result, baseline ? nullptr : &rotation)) return *stopped;
+  if (baseline) return Unconstrained(p, result);
+  // Pure rotation: fewer than min_inliers of the winner's inliers are off the rotation-only
+  // transfer by more than 2 inlier_px (or no winner at all).
+  const auto pure_rotation = [&](HomographySearchResult r, int winner) {
+    std::vector<char> still;
+    const int explained =
+        CountGroundInliers(p, rotation, &still);  // below the horizon, as the winner's
+    if (winner > explained || explained < o.min_inliers)
+      return std::optional<HomographySearchResult>();
+    r.status = MonoStatus::kPureRotation;
+    r.motion = rotation;
+    r.message = "a rotation of " + std::to_string(rotation.theta_rad * kDegPerRad) +
+                " deg alone explains " + std::to_string(explained) +
+                " tracks, the best ground model " + std::to_string(winner);
+    return std::optional<HomographySearchResult>(r);
+  };
   if (result.below_horizon < o.min_tracks) {
     result.status = MonoStatus::kNearHorizon;
     result.message = std::to_string(result.below_horizon) + " of " + std::to_string(tracks) +
@@ -462,6 +491,9 @@ HomographySearchResult Search(const Problem& p, HomographySearchResult result) {
   double deviation = 0;
   Best best = o.method == HomographyMethod::kPaper ? PaperSearch(p, &deviation) : TwoPointRansac(p);
   result.iterations = best.iterations;
+  if (best.inliers < o.min_inliers) {
+    if (auto r = pure_rotation(result, 0)) return *r;
+  }
   if (best.valid_samples == 0) {
     result.status = MonoStatus::kDegenerateSamples;
     result.message = "none of " + std::to_string(best.iterations) +
@@ -479,6 +511,7 @@ HomographySearchResult Search(const Problem& p, HomographySearchResult result) {
       best.inliers = count;
     }
   }
+  if (auto r = pure_rotation(result, best.inliers)) return *r;
   result.motion = best.motion;
   result.form_deviation = deviation;
   result.homography = best.motion.Pixel(*p.k, *p.r1);
@@ -486,7 +519,7 @@ HomographySearchResult Search(const Problem& p, HomographySearchResult result) {
   result.inliers = best.inliers;
   if (best.inliers < o.min_inliers) {
     result.status = MonoStatus::kNoGroundFound;
-    result.message = "the best ground model has " + std::to_string(best.inliers) +
+    result.message = "the best ground model has " + std::to_string(std::max(best.inliers, 0)) +
                      " inliers, fewer than min_inliers = " + std::to_string(o.min_inliers);
   }
   return result;

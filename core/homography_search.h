@@ -51,7 +51,9 @@ struct HomographySearchOptions {
   double min_flow_px = 0.5;  // median track length below this: no_motion
   // Below this |t|/d a model is no motion to tell ground by; the translation gate.
   double min_translation = 0.02;
-  double rotation_share = 0.8;   // this share of tracks fitting a rotation alone: pure_rotation
+  // Baselines: this share of tracks fitting a rotation alone means pure_rotation. The constrained
+  // searches say pure_rotation when the rotation alone explains as many floor tracks as the winner.
+  double rotation_share = 0.8;
   double horizon_margin = 0.02;  // level-ray v below which a point is not sampled nor ground
   // paper
   double max_form_deviation = 0.15;  // how far a homography may be from eq. 9 and still fit
@@ -83,7 +85,7 @@ void Fields(V& v, HomographySearchOptions& o) {
   v.Num("min_translation", o.min_translation, AtLeast(0),
         "translation gate: |t|/d below which a model cannot tell ground");
   v.Num("rotation_share", o.rotation_share, AboveUpTo(0, 1),
-        "share of tracks fitting a rotation alone that means pure_rotation");
+        "baselines: share of tracks fitting a rotation alone that means pure_rotation");
   v.Num("horizon_margin", o.horizon_margin, AtLeast(0),
         "level-ray v below which a point is neither sampled nor ground");
   v.Num("max_form_deviation", o.max_form_deviation, Above(0),

@@ -25,6 +25,9 @@ struct MonoScoringOptions {
   // A mixed plane: more than this share of the model's decidable inliers is off the floor (the
   // paper's "virtual plane that contains some ground points and some obstacle points").
   double max_mixed_share = 0.1;
+  // A track whose frame-2 end is farther than this from where its point truly went is
+  // mistracked: scored by neither side, counted apart.
+  double max_track_error_px = 3.0;
   void Check() const { CheckFields(*this); }
 };
 
@@ -39,6 +42,8 @@ void Fields(V& v, MonoScoringOptions& o) {
         "virtual-plane win");
   v.Num("max_mixed_share", o.max_mixed_share, Between(0, 1),
         "share of off-floor inliers beyond which a model is a mixed plane");
+  v.Num("max_track_error_px", o.max_track_error_px, Above(0),
+        "a track this far from its point's true position in image 2 is mistracked, px");
 }
 
 // The truth of one pair as the dataset holds it: view 1's exact labels and z-depth in the camera
@@ -61,7 +66,9 @@ struct PairScore {
   MonoStatus status = MonoStatus::kOk;
   int tracks = 0;
   int true_positive = 0, false_positive = 0, false_negative = 0, true_negative = 0;
-  int undecidable = 0;          // features off the floor with parallax below the bound
+  int undecidable = 0;  // off the floor below min_parallax_px, or on a floor edge (mixed 3 x 3) //
+                        // features off the floor with parallax below the bound
+  int mistracked = 0;   // tracks off their point's true position by > max_track_error_px
   double inlier_precision = 0;  // of the winning model's decidable inliers
   bool virtual_plane = false;   // mostly-not-floor winner or motion beyond the bounds
   bool mixed_plane = false;     // more than max_mixed_share of the inliers off the floor
@@ -70,7 +77,24 @@ struct PairScore {
   // Dense mask over the pixels it decided and that are decidable.
   long mask_intersection = 0, mask_union = 0;
   long mask_decided = 0, mask_pixels = 0, mask_undecidable = 0;
+  // The binary mask (unknown = not ground) over every decidable pixel.
+  long mask_binary_intersection = 0, mask_binary_union = 0;
 };
+
+// Each track's verdict against the truth, in ScorePair's terms.
+enum class FeatureOutcome {
+  kTruePositive,
+  kFalsePositive,
+  kFalseNegative,
+  kTrueNegative,
+  kUndecidable,  // off the floor with parallax < min_parallax_px, or on a floor edge
+  kMistracked,   // farther than max_track_error_px from where its point truly went
+};
+
+// One verdict per track of `result`; empty when it has no model.
+std::vector<FeatureOutcome> ClassifyFeatures(const MonoGroundResult& result,
+                                             const PairGroundTruth& truth,
+                                             const MonoScoringOptions& options);
 
 PairScore ScorePair(const MonoGroundResult& result, const PairGroundTruth& truth,
                     const MonoScoringOptions& options);

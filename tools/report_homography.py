@@ -99,6 +99,7 @@ def fmt(x, digits=3):
 def verdict(runs):
     trap = [r for r in runs if r["recipe"] == "mono_virtual_plane"] or runs
     rate = {r["search"]: r["metrics"].get("virtual_plane_rate") for r in trap}
+    mixed = {r["search"]: r["metrics"].get("mixed_plane_rate") for r in trap}
     constrained = [rate.get(s) for s in ("2pt", "paper") if rate.get(s) is not None]
     direct = [rate.get(s) for s in ("unconstrained", "usac") if rate.get(s) is not None]
     if not constrained or not direct:
@@ -108,6 +109,8 @@ def verdict(runs):
             f"{', '.join(f'{s} {fmt(rate[s])}' for s in ('2pt', 'paper') if s in rate)} of the pairs, "
             f"the direct searches in "
             f"{', '.join(f'{s} {fmt(rate[s])}' for s in ('unconstrained', 'usac') if s in rate)}. ")
+    text += ("Mixed planes (more than a tenth of the inliers off the floor): "
+             f"{', '.join(f'{s} {fmt(mixed[s])}' for s in SEARCH_TITLES if mixed.get(s) is not None)}. ")
     if worst_constrained <= 0.1 and best_direct >= worst_constrained + 0.2:
         return text + "**The paper's claim holds**: the eq. 9 constraint avoids virtual planes."
     if worst_constrained < best_direct:
@@ -140,15 +143,17 @@ def main(out):
         "metrics.json.",
         "",
         "| recipe | search | pairs | failed | precision | recall | F1 | virtual-plane rate | "
-        "yaw err median / p90 (deg) | fwd/h err median / p90 | mask IoU | ms/pair | samples |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "mixed-plane rate | yaw err median / p90 (deg) | fwd/h err median / p90 | mask IoU | "
+        "ms/pair | samples |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in runs:
         m = r["metrics"]
         lines.append(
             f"| {r['recipe']} | {r['search']} | {m.get('pairs', 0)} | {m.get('failed_pairs', 0)} | "
             f"{fmt(m.get('precision'))} | {fmt(m.get('recall'))} | {fmt(m.get('f1'))} | "
-            f"{fmt(m.get('virtual_plane_rate'))} | {fmt(m.get('yaw_error_deg_median'))} / "
+            f"{fmt(m.get('virtual_plane_rate'))} | {fmt(m.get('mixed_plane_rate'))} | "
+            f"{fmt(m.get('yaw_error_deg_median'))} / "
             f"{fmt(m.get('yaw_error_deg_p90'))} | {fmt(m.get('forward_error_median'), 4)} / "
             f"{fmt(m.get('forward_error_p90'), 4)} | {fmt(m.get('mask_iou'))} | "
             f"{fmt(m.get('ms_per_pair_mean'), 1)} | {fmt(m.get('iterations_median'), 0)} |")
@@ -158,6 +163,11 @@ def main(out):
         name = f"fig3_{recipe}_overlays.jpg"
         if os.path.exists(os.path.join(out, name)):
             lines.append(f"![{recipe}: 2pt, paper / unconstrained, usac]({name})")
+            lines.append("")
+            lines.append(f"{recipe}: the pair where the dominant homography strays furthest; "
+                         "2pt and paper above, unconstrained and usac below. Crosses: green floor "
+                         "called floor, red non-floor called floor, orange floor missed, blue "
+                         "non-floor rejected, grey undecidable; the tint is the dense mask.")
             lines.append("")
     lines += ["![motion error](fig_motion_error.png)", "", "![samples](fig_iterations.png)", ""]
     tmp = os.path.join(out, ".report.md.tmp")

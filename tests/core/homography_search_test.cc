@@ -192,6 +192,8 @@ TEST(Search, DegenerateCasesReturnTheirStatus) {
   EXPECT_NEAR(spin.motion.theta_rad, 0.05, 1e-6);
 
   Scene high;  // only points above the horizon (a wall's upper part)
+  high.c1 = Pose(0, 0, 0, 0);
+  high.c2 = Pose(-0.02, 0.15, 3, 0);
   std::uniform_real_distribution<double> x(-1, 1), y(0.7, 1.5);
   while (high.tracks.size() < 60) high.Add({x(rng), y(rng), 2.5}, false, 0, &rng);
   EXPECT_EQ(SearchGroundHomography(high.tracks, high.k, TrueR1(high), two).status,

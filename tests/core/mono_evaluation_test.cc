@@ -59,12 +59,18 @@ MonoGroundResult Result(const PairGroundTruth& t, bool box_is_ground) {
   r.mono_status = MonoStatus::kOk;
   const PairTruth pair = TruePair(t.world_from_camera1, t.world_from_camera2, 0, t.k);
   r.planar = pair.planar;
+  // Tracked exactly: each to where its point truly goes.
+  auto track = [&](float u, float v) {
+    const Eigen::Vector2d seen = *ProjectWithDepth({u, v}, t.depth(int(v), int(u)),
+                                                   t.world_from_camera1, t.world_from_camera2, t.k);
+    return FeatureTrack{cv::Point2f(u, v), cv::Point2f(seen.x(), seen.y())};
+  };
   for (int i = 0; i < 10; ++i) {  // floor features, called ground
-    r.tracks.push_back({cv::Point2f(100 + 40 * i, 400), cv::Point2f(0, 0)});
+    r.tracks.push_back(track(100 + 40 * i, 400));
     r.ground.push_back(1);
   }
   for (int i = 0; i < 5; ++i) {  // box features
-    r.tracks.push_back({cv::Point2f(220 + 30 * i, 150), cv::Point2f(0, 0)});
+    r.tracks.push_back(track(220 + 30 * i, 150));
     r.ground.push_back(box_is_ground);
   }
   return r;
@@ -94,6 +100,12 @@ TEST(ScorePair, CountsDecidableFeaturesAndFlagsAVirtualPlane) {
   MonoGroundResult off = Result(t, false);
   off.planar.yaw_left_deg += 1.5;  // beyond max_yaw_error_deg = 1
   EXPECT_TRUE(ScorePair(off, t, {}).virtual_plane);
+
+  MonoGroundResult lost = Result(t, false);
+  lost.tracks[0].second.x += 5;  // beyond max_track_error_px = 3
+  const PairScore with_lost = ScorePair(lost, t, {});
+  EXPECT_EQ(with_lost.mistracked, 1);
+  EXPECT_EQ(with_lost.true_positive, 9);
 
   MonoScoringOptions strict;
   strict.min_parallax_px = 1e5;  // nothing off the floor is decidable now

@@ -1,8 +1,11 @@
-foreach(name dataset gltf_loader mono_truth r1_render raycaster rgb sensor_model shading trajectory)
+foreach(name dataset gltf_loader mono_truth r1_render raycaster rgb sensor_model shading trajectory
+    virtual_plane)
   floorbench_add_test(sim ${name} SOURCES ${name}_test.cc DEPS floorbench_sim)
 endforeach()
-target_compile_definitions(test_sim_r1_render PRIVATE
-  FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+foreach(name r1_render virtual_plane)
+  target_compile_definitions(test_sim_${name} PRIVATE
+    FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+endforeach()
 # Scene generator tests; they load what it writes with the simulator's glTF loader.
 floorbench_add_test(sim scenegen SOURCES scenegen_test.cc DEPS floorbench_scenegen floorbench_sim)
 floorbench_add_test(sim bundled_scenes SOURCES bundled_scenes_test.cc

@@ -368,8 +368,7 @@ TEST_F(HomographyCliTest, TheSameImageTwiceIsNoMotion) {
   for (const auto& row : CsvRows(Path("o/features.csv"))) ASSERT_EQ(row[4], "0");
 }
 
-// The experiment's per-feature verdicts are ScorePair's counts, feature by feature (the parallax
-// read at the nearest pixel may move a feature at the 2 px bound: a few at most).
+// The experiment's per-feature pictures and ScorePair's counts come from one classification.
 TEST_F(HomographyCliTest, FeatureOutcomesAgreeWithTheScore) {
   const cv::Mat first = cv::imread(Rgb(0)), second = cv::imread(Rgb(3));
   const CameraIntrinsics k = sequence_->shots[0].rgb_camera->intrinsics;
@@ -385,17 +384,17 @@ TEST_F(HomographyCliTest, FeatureOutcomesAgreeWithTheScore) {
   truth.floor_y = sequence_->floor_y;
   truth.k = k;
   const PairScore score = ScorePair(r, truth, MonoScoringOptions{});
-  const std::vector<cli::FeatureOutcome> outcomes =
-      cli::ClassifyFeatures(r, truth, MonoScoringOptions{});
+  const std::vector<FeatureOutcome> outcomes = ClassifyFeatures(r, truth, MonoScoringOptions{});
   ASSERT_EQ(outcomes.size(), r.tracks.size());
-  const auto count = [&](cli::FeatureOutcome o) {
+  const auto count = [&](FeatureOutcome o) {
     return static_cast<int>(std::count(outcomes.begin(), outcomes.end(), o));
   };
-  EXPECT_NEAR(count(cli::FeatureOutcome::kTruePositive), score.true_positive, 3);
-  EXPECT_NEAR(count(cli::FeatureOutcome::kFalsePositive), score.false_positive, 3);
-  EXPECT_NEAR(count(cli::FeatureOutcome::kFalseNegative), score.false_negative, 3);
-  EXPECT_NEAR(count(cli::FeatureOutcome::kTrueNegative), score.true_negative, 3);
-  EXPECT_NEAR(count(cli::FeatureOutcome::kUndecidable), score.undecidable, 3);
+  EXPECT_EQ(count(FeatureOutcome::kTruePositive), score.true_positive);
+  EXPECT_EQ(count(FeatureOutcome::kFalsePositive), score.false_positive);
+  EXPECT_EQ(count(FeatureOutcome::kFalseNegative), score.false_negative);
+  EXPECT_EQ(count(FeatureOutcome::kTrueNegative), score.true_negative);
+  EXPECT_EQ(count(FeatureOutcome::kUndecidable), score.undecidable);
+  EXPECT_EQ(count(FeatureOutcome::kMistracked), score.mistracked);
   EXPECT_GT(score.undecidable, 0);  // the far room: something to agree on
   const cv::Mat3b picture = cli::MonoTruthOverlay(first, r, k, r1, outcomes);
   EXPECT_EQ(picture.size(), first.size());

@@ -39,6 +39,7 @@ struct ExperimentArgs {
   std::vector<std::string> set;         // METHOD.KEY=VALUE
   int frames = 0;                       // > 0: at most this many frames per shot
   double scale = 1.0;                   // image size factor
+  int stride = 3;                       // homography: pairs (i, i + stride)
 };
 
 const std::vector<std::string> kDatasets = {"dataset1", "dataset2", "dataset3", "dataset4"};
@@ -156,7 +157,7 @@ EvaluationSummary Evaluate(const std::string& name, const fs::path& folder,
 int RunExperiment(const ExperimentArgs& args) {
   if (args.name == "homography") {
     return RunHomographyExperiment({args.out.empty() ? "homography_report" : args.out, args.data,
-                                    args.scenes, args.frames, args.set});
+                                    args.scenes, args.frames, args.set, args.stride});
   }
   const std::string out_folder = args.out.empty() ? "paper_report" : args.out;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // our lines and the report script's, in order
@@ -232,6 +233,10 @@ void AddExperimentCommand(CLI::App* app, CommandRunner* runner) {
   cmd->add_option("--data", args.data,
                   "Where the datasets are rendered or reused (default OUT/data)");
   AddRecipeOptions(cmd, &args.frames, &args.scale, &args.scenes);
+  cmd->add_option("--stride", args.stride,
+                  "homography: pairs (i, i + N) of each drive; 3 = 5 pairs a second at 15 fps")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   AddSetOption(cmd, &args.set,
                "Option METHOD.KEY=VALUE of one method, repeatable (e.g. a2.refit_on_ground=false; "
                "floorbench methods NAME lists the keys)");

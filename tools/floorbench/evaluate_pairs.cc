@@ -181,8 +181,9 @@ double Mean(const std::vector<double>& v) {
 double Ratio(double a, double b) { return b > 0 ? a / b : kNaN; }
 
 Json Metrics(const std::vector<PairRow>& rows) {
-  long tp = 0, fp = 0, fn = 0, tn = 0, undecidable = 0, tracks = 0;
+  long tp = 0, fp = 0, fn = 0, tn = 0, undecidable = 0, mistracked = 0, tracks = 0;
   long intersection = 0, union_ = 0, decided = 0, pixels = 0, undecidable_px = 0;
+  long binary_intersection = 0, binary_union = 0;
   int with_model = 0, virtual_planes = 0, mixed_planes = 0;
   std::vector<double> yaw, forward, right, ms, iterations, features, tracking, search, mask;
   Json statuses = Json::object();
@@ -203,9 +204,12 @@ Json Metrics(const std::vector<PairRow>& rows) {
     fn += s.false_negative;
     tn += s.true_negative;
     undecidable += s.undecidable;
+    mistracked += s.mistracked;
     tracks += s.tracks;
     intersection += s.mask_intersection;
     union_ += s.mask_union;
+    binary_intersection += s.mask_binary_intersection;
+    binary_union += s.mask_binary_union;
     decided += s.mask_decided;
     pixels += s.mask_pixels;
     undecidable_px += s.mask_undecidable;
@@ -228,6 +232,7 @@ Json Metrics(const std::vector<PairRow>& rows) {
             {"false_negative", fn},
             {"true_negative", tn},
             {"undecidable", undecidable},
+            {"mistracked", mistracked},
             {"tracks", tracks}}},
           {"virtual_plane_rate", Ratio(virtual_planes, with_model)},
           {"virtual_plane_pairs", virtual_planes},
@@ -240,8 +245,11 @@ Json Metrics(const std::vector<PairRow>& rows) {
           {"right_error_median", Percentile(right, 0.5)},
           {"right_error_p90", Percentile(right, 0.9)},
           {"mask_iou", Ratio(static_cast<double>(intersection), static_cast<double>(union_))},
+          {"mask_iou_binary",
+           Ratio(static_cast<double>(binary_intersection), static_cast<double>(binary_union))},
           {"mask_coverage", Ratio(static_cast<double>(decided), static_cast<double>(pixels))},
           {"undecidable_feature_share", Ratio(undecidable, tracks)},
+          {"mistracked_share", Ratio(mistracked, tracks)},
           {"undecidable_pixel_share",
            Ratio(static_cast<double>(undecidable_px), static_cast<double>(pixels))},
           {"ms_per_pair_mean", Mean(ms)},

@@ -32,9 +32,9 @@ const std::vector<std::string> kRecipes = {"mono_drive", "mono_turns", "mono_vir
 const std::vector<std::string> kSearches = {"2pt", "paper", "unconstrained", "usac"};
 constexpr char kBoardRecipe[] = "mono_checkerboard";
 
-std::string FrameName(int i) {
-  char name[16];
-  std::snprintf(name, sizeof name, "%06d.png", i);
+std::string FrameName(int i, const char* extension = "png") {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06d.%s", i, extension);
   return name;
 }
 
@@ -93,6 +93,14 @@ void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string
                             "truth")
                       : info.calibration->read(r1_path);
   const LevelRotation& level = std::any_cast<const LevelRotation&>(r1.data);
+  PairGroundTruth truth;
+  truth.labels = ReadLabels((dataset / "rgb_labels" / FrameName(row.first)).string());
+  truth.depth = ReadDepth((dataset / "rgb_depth_gt" / FrameName(row.first, "exr")).string());
+  truth.world_from_camera1 = *sequence.frames.at(row.first).world_from_rgb;
+  truth.world_from_camera2 = *sequence.frames.at(row.second).world_from_rgb;
+  truth.floor_y = sequence.floor_y;
+  truth.k = k;
+  const MonoScoringOptions scoring;
   std::vector<cv::Mat> tiles;
   for (const std::string& search : kSearches) {
     std::vector<detectors::Override> overrides = base;
@@ -100,7 +108,9 @@ void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string
     const auto options = detectors::ConfiguredOptions(info, overrides);
     const auto detector = info.build(*options, &r1);
     const detectors::Detection d = detector->RunPair(first, second, k);
-    cv::Mat3b tile = MonoOverlay(first, *d.As<MonoGroundResult>(), k, level);
+    const MonoGroundResult& result = *d.As<MonoGroundResult>();
+    cv::Mat3b tile =
+        MonoTruthOverlay(first, result, k, level, ClassifyFeatures(result, truth, scoring));
     cv::putText(tile, search, {10, tile.rows - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.8,
                 cv::Scalar(255, 255, 255), 2);
     tiles.push_back(tile);
@@ -157,6 +167,7 @@ int RunHomographyExperiment(const HomographyExperimentArgs& args) {
       PairEvaluationOptions o;
       o.dataset = (data / name).string();
       o.r1 = r1_used;
+      o.stride = args.stride;
       o.overrides = base;
       o.overrides.push_back({"search.method", search, "experiment"});
       std::optional<ProgressBar> bar;
@@ -189,6 +200,7 @@ int RunHomographyExperiment(const HomographyExperimentArgs& args) {
                            {"complete", true},
                            {"data", fs::absolute(data).string()},
                            {"frames_cap", args.frames},
+                           {"stride", args.stride},
                            {"seconds", seconds},
                            {"r1", r1},
                            {"runs", runs}};

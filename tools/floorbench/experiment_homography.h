@@ -11,6 +11,7 @@ struct HomographyExperimentArgs {
   std::string out, data, scenes;  // data: "" = OUT/data
   int frames = 0;                 // > 0: at most this many frames per shot
   std::vector<std::string> set;   // homography.KEY=VALUE
+  int stride = 3;                 // pairs (i, i + stride): 5 pairs a second at 15 fps
 };
 
 int RunHomographyExperiment(const HomographyExperimentArgs& args);

@@ -134,6 +134,7 @@ cv::Mat3b Draw(const cv::Mat& image1, const MonoGroundResult& r, const CameraInt
           colour = kBlue;
           break;
         case FeatureOutcome::kUndecidable:
+        case FeatureOutcome::kMistracked:
           colour = kGrey;
           break;
       }
@@ -153,31 +154,6 @@ cv::Mat3b MonoOverlay(const cv::Mat& image1, const MonoGroundResult& r) {
 cv::Mat3b MonoOverlay(const cv::Mat& image1, const MonoGroundResult& r, const CameraIntrinsics& k,
                       const LevelRotation& r1) {
   return Draw(image1, r, &k, &r1, nullptr);
-}
-
-std::vector<FeatureOutcome> ClassifyFeatures(const MonoGroundResult& r,
-                                             const PairGroundTruth& truth,
-                                             const MonoScoringOptions& options) {
-  std::vector<FeatureOutcome> out;
-  if (r.mono_status != MonoStatus::kOk || truth.labels.empty()) return out;
-  const PairTruth pair =
-      TruePair(truth.world_from_camera1, truth.world_from_camera2, truth.floor_y, truth.k);
-  const cv::Mat1f parallax = ParallaxImage(truth, pair.homography);
-  for (std::size_t i = 0; i < r.tracks.size(); ++i) {
-    const cv::Point2f& p = r.tracks[i].first;
-    const int col = std::clamp(static_cast<int>(std::lround(p.x)), 0, truth.labels.cols - 1);
-    const int row = std::clamp(static_cast<int>(std::lround(p.y)), 0, truth.labels.rows - 1);
-    const bool ground = truth.labels(row, col) == ToByte(Label::kGround);
-    const bool said = r.ground[i] != 0;
-    if (!ground && parallax(row, col) < options.min_parallax_px) {
-      out.push_back(FeatureOutcome::kUndecidable);
-    } else if (said) {
-      out.push_back(ground ? FeatureOutcome::kTruePositive : FeatureOutcome::kFalsePositive);
-    } else {
-      out.push_back(ground ? FeatureOutcome::kFalseNegative : FeatureOutcome::kTrueNegative);
-    }
-  }
-  return out;
 }
 
 cv::Mat3b MonoTruthOverlay(const cv::Mat& image1, const MonoGroundResult& r,

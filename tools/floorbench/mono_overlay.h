@@ -21,25 +21,9 @@ cv::Mat3b MonoOverlay(const cv::Mat& image1, const MonoGroundResult& r);
 cv::Mat3b MonoOverlay(const cv::Mat& image1, const MonoGroundResult& r, const CameraIntrinsics& k,
                       const LevelRotation& r1);
 
-// Each track's verdict against the simulator's truth, as ScorePair counts it.
-enum class FeatureOutcome {
-  kTruePositive,
-  kFalsePositive,
-  kFalseNegative,
-  kTrueNegative,
-  kUndecidable
-};
-
-// Per track of `r` (empty when it has no model): the truth label under its frame-1 pixel and its
-// true parallax against the floor's motion decide it (ScorePair's rule, the parallax read from
-// ParallaxImage at the nearest pixel).
-std::vector<FeatureOutcome> ClassifyFeatures(const MonoGroundResult& r,
-                                             const PairGroundTruth& truth,
-                                             const MonoScoringOptions& options);
-
 // The experiment's picture: as MonoOverlay with the horizon, the crosses coloured by outcome:
 // true positive green, false positive red, false negative orange, true negative blue,
-// undecidable grey.
+// undecidable and mistracked grey (ClassifyFeatures, core/mono_evaluation.h).
 cv::Mat3b MonoTruthOverlay(const cv::Mat& image1, const MonoGroundResult& r,
                            const CameraIntrinsics& k, const LevelRotation& r1,
                            const std::vector<FeatureOutcome>& outcomes);
