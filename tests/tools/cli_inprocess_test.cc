@@ -43,8 +43,9 @@ TEST_F(CliInProcessTest, HelpIsZeroAndCommandLineErrorsAreTwo) {
   char* argv[] = {program, help, nullptr};
   EXPECT_EQ(cli::Main(2, argv), 0);
   const std::string text = GetCapturedStdout();
-  for (const char* command : {"demo", "calibrate", "render", "eval", "experiment", "sweep",
-                              "dataset", "preview", "noise-profile", "scenegen", "segment"}) {
+  for (const char* command :
+       {"demo", "calibrate", "render", "eval", "experiment", "sweep", "dataset", "preview",
+        "noise-profile", "scenegen", "segment", "methods", "calibrate-r1", "homography"}) {
     EXPECT_NE(text.find(command), std::string::npos) << command << " missing from\n" << text;
   }
 
