@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "core/depth_io.h"
+#include "core/mono_features.h"
 
 namespace floorbench {
 namespace {
@@ -118,21 +119,6 @@ double RefinePose(const std::vector<Eigen::Vector2d>& floor_m,
     sum += (k.Project(p) - pixels[i]).squaredNorm();
   }
   return std::sqrt(sum / static_cast<double>(floor_m.size()));
-}
-
-// An 8-bit grey view or copy of a grey, BGR or BGRA image of 8 or 16 bits.
-cv::Mat1b Grey(const cv::Mat& image) {
-  if (image.empty()) throw std::invalid_argument("CalibrateR1: empty image");
-  const int depth = image.depth(), channels = image.channels();
-  if ((depth != CV_8U && depth != CV_16U) || (channels != 1 && channels != 3 && channels != 4)) {
-    throw std::invalid_argument("CalibrateR1: the image must be grey, BGR or BGRA, 8 or 16 bits");
-  }
-  cv::Mat eight = image;
-  if (depth == CV_16U) image.convertTo(eight, CV_8U, 1.0 / 257.0);
-  if (channels == 1) return eight;
-  cv::Mat1b grey;
-  cv::cvtColor(eight, grey, channels == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
-  return grey;
 }
 
 // The smallest image distance between neighbouring corners of the grid.
@@ -314,7 +300,7 @@ R1Calibration R1FromFloorPoints(const std::vector<Eigen::Vector2d>& floor_m,
 
 R1Calibration CalibrateR1(const cv::Mat& image, const BoardSpec& board, const CameraIntrinsics& k) {
   board.Check();
-  const cv::Mat1b grey = Grey(image);
+  const cv::Mat1b grey = ToGrey(image);
   std::vector<cv::Point2f> corners;
   if (!FindCorners(grey, board, &corners)) {
     R1Calibration out;

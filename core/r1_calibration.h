@@ -45,7 +45,7 @@ R1Calibration R1FromFloorPoints(const std::vector<Eigen::Vector2d>& floor_m,
                                 const CameraIntrinsics& k);
 
 // Finds the board in a grey or colour image (8 or 16 bits, 1, 3 or 4 channels; else
-// std::invalid_argument) with findChessboardCornersSB, refines the corners with cornerSubPix and
+// InputError, as ToGrey) with findChessboardCornersSB, refines the corners with cornerSubPix and
 // calibrates from them; k is the image's camera (no lens distortion). Corner (i, j) of the grid
 // is the floor point (i, j) * square_m.
 R1Calibration CalibrateR1(const cv::Mat& image, const BoardSpec& board, const CameraIntrinsics& k);

@@ -251,7 +251,7 @@ TEST(CalibrateR1, NoBoardIsNoGroundFoundNamingTheSize) {
   // The wrong board size for the image's board is not found either.
   const cv::Mat3b image = DrawBoard(WorldFromCamera({0.6, 25, 0, 0}), k);
   EXPECT_EQ(CalibrateR1(image, {9, 6, 0.1}, k).status, Status::kNoGroundFound);
-  EXPECT_THROW(CalibrateR1(cv::Mat(), {8, 5, 0.1}, k), std::invalid_argument);
+  EXPECT_THROW(CalibrateR1(cv::Mat(), {8, 5, 0.1}, k), InputError);
 }
 
 TEST(BoardSpec, ParsesColsByRows) {
