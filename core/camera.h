@@ -21,6 +21,10 @@ struct CameraIntrinsics {
 
   // Ray through pixel (u, v) with z = 1, in the camera frame (x right, y down, z forward).
   Eigen::Vector3d Ray(double u, double v) const { return {(u - cx) / fx, (v - cy) / fy, 1.0}; }
+  // K, the 3x3 camera matrix.
+  Eigen::Matrix3d Matrix() const {
+    return (Eigen::Matrix3d() << fx, 0, cx, 0, fy, cy, 0, 0, 1).finished();
+  }
   Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const {
     return {fx * p_in_camera.x() / p_in_camera.z() + cx,
             fy * p_in_camera.y() / p_in_camera.z() + cy};

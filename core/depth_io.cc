@@ -302,4 +302,31 @@ std::vector<std::string> ListDepthFrames(const std::string& folder) {
   return frames;
 }
 
+namespace {
+
+// FileStorage's parse errors carry "PATH(LINE): PROBLEM" in func: "line LINE: PROBLEM".
+std::string ParseProblem(const cv::Exception& e, const std::string& path) {
+  const std::string& where = e.func;
+  const std::size_t close = where.find("): ", path.size());
+  if (where.rfind(path + "(", 0) != 0 || close == std::string::npos) return e.err;
+  return "line " + where.substr(path.size() + 1, close - path.size() - 1) + ": " +
+         where.substr(close + 3);
+}
+
+}  // namespace
+
+cv::FileStorage OpenJsonFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": file not found");
+  if (std::filesystem::file_size(path) == 0) throw InputError(path + ": empty file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON)) {
+      throw InputError(path + ": cannot be read");
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": not a valid JSON object (" + ParseProblem(e, path) + ")");
+  }
+  return fs;
+}
+
 }  // namespace floorbench

@@ -37,6 +37,10 @@ int CountValid(const DepthImage& depth);
 // Writes depth as 16-bit PNG millimetres (0 = invalid), rounding; values beyond 65.535 m become 0.
 void WriteDepthPng(const DepthImage& depth, const std::string& path, double depth_scale = 1000.0);
 
+// Opens a JSON file with OpenCV's FileStorage, as core's JSON readers do (sequence.json, R1.json).
+// Throws InputError naming the file: not found, empty, or not valid JSON (with the line).
+cv::FileStorage OpenJsonFile(const std::string& path);
+
 // Outputs appear whole or not at all; this is the one primitive every writer uses. write(i, temp)
 // writes output i to `temp`, a hidden name beside paths[i] with its extension (writers that pick a
 // format by the extension see the target's), and returns false (or throws InputError) when it

@@ -14,12 +14,6 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-Eigen::Matrix3d KMatrix(const CameraIntrinsics& k) {
-  Eigen::Matrix3d m;
-  m << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
-  return m;
-}
-
 Eigen::Matrix3d KInverse(const CameraIntrinsics& k) {
   Eigen::Matrix3d m;
   m << 1 / k.fx, 0, -k.cx / k.fx, 0, 1 / k.fy, -k.cy / k.fy, 0, 0, 1;
@@ -101,7 +95,7 @@ Eigen::Matrix3d GroundMotion::Normalized() const {
 }
 
 Eigen::Matrix3d GroundMotion::Pixel(const CameraIntrinsics& k, const LevelRotation& r1) const {
-  const Eigen::Matrix3d kr = KMatrix(k) * r1.camera_from_level;
+  const Eigen::Matrix3d kr = k.Matrix() * r1.camera_from_level;
   const Eigen::Matrix3d kr_inverse = r1.camera_from_level.transpose() * KInverse(k);
   return kr * Normalized() * kr_inverse;
 }
@@ -248,7 +242,7 @@ PairTruth TruePair(const Eigen::Isometry3d& world_from_camera1,
   const Eigen::Matrix3d plane = camera2_from_camera1.linear() + camera2_from_camera1.translation() *
                                                                     down_in_camera1.transpose() /
                                                                     truth.height_m;
-  truth.homography = KMatrix(k) * plane * KInverse(k);
+  truth.homography = k.Matrix() * plane * KInverse(k);
   truth.homography /= truth.homography(2, 2);
   return truth;
 }

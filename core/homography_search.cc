@@ -128,9 +128,7 @@ struct TransferCost {
 GroundMotion Refine(const Problem& p, const GroundMotion& start, const std::vector<char>& inlier) {
   double m[3] = {start.theta_rad, start.x0_over_d, start.z0_over_d};
   ceres::Problem problem;
-  Eigen::Matrix3d k_matrix;
-  k_matrix << p.k->fx, 0, p.k->cx, 0, p.k->fy, p.k->cy, 0, 0, 1;
-  const Eigen::Matrix3d kr_full = k_matrix * p.r1->camera_from_level;
+  const Eigen::Matrix3d kr_full = p.k->Matrix() * p.r1->camera_from_level;
   // Huber acts on the squared norm of a track's 4 residuals, 2 e² at a symmetric error e.
   const double scale = p.options->huber_px;
   for (std::size_t i = 0; i < inlier.size(); ++i) {
@@ -378,9 +376,7 @@ HomographySearchResult Unconstrained(const Problem& p, HomographySearchResult re
   // Its inliers by the same test as the others', not OpenCV's mask (which can hold outliers).
   result.inliers = CountInliers(p, pixel, false, &result.inlier);
   result.homography = pixel;
-  Eigen::Matrix3d k_matrix;
-  k_matrix << p.k->fx, 0, p.k->cx, 0, p.k->fy, p.k->cy, 0, 0, 1;
-  const Eigen::Matrix3d kr = k_matrix * p.r1->camera_from_level;
+  const Eigen::Matrix3d kr = p.k->Matrix() * p.r1->camera_from_level;
   const GroundFormFit fit = FitGroundForm(kr.inverse() * pixel * kr);
   result.motion = fit.motion;
   result.form_deviation = fit.valid ? fit.deviation : std::numeric_limits<double>::infinity();

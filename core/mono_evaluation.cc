@@ -7,12 +7,6 @@
 namespace floorbench {
 namespace {
 
-Eigen::Matrix3d KMatrix(const CameraIntrinsics& k) {
-  Eigen::Matrix3d m;
-  m << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
-  return m;
-}
-
 // Where view 1's pixel lands in view 2: through its surface, or at infinity without one;
 // nullopt behind view 2.
 std::optional<Eigen::Vector2d> TrueSecond(const Eigen::Vector2d& x, float depth,
@@ -27,7 +21,7 @@ std::optional<Eigen::Vector2d> TrueSecond(const Eigen::Vector2d& x, float depth,
 Eigen::Matrix3d InfiniteHomography(const PairGroundTruth& t) {
   const Eigen::Matrix3d camera2_from_camera1 =
       (t.world_from_camera2.inverse() * t.world_from_camera1).linear();
-  return KMatrix(t.k) * camera2_from_camera1 * KMatrix(t.k).inverse();
+  return t.k.Matrix() * camera2_from_camera1 * t.k.Matrix().inverse();
 }
 
 // Whether the 3 x 3 neighbourhood of p holds floor and not floor.
@@ -89,7 +83,7 @@ cv::Mat1f ParallaxImage(const PairGroundTruth& truth, const Eigen::Matrix3d& h) 
   const Eigen::Isometry3d second_from_first =
       truth.world_from_camera2.inverse() * truth.world_from_camera1;
   const Eigen::Matrix3d at_infinity = InfiniteHomography(truth);
-  const Eigen::Vector3d shift = KMatrix(truth.k) * second_from_first.translation();
+  const Eigen::Vector3d shift = truth.k.Matrix() * second_from_first.translation();
   cv::Mat1f out(truth.depth.size(), 0.f);
   for (int r = 0; r < out.rows; ++r) {
     for (int c = 0; c < out.cols; ++c) {

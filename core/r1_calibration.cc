@@ -56,19 +56,13 @@ std::vector<cv::Point2d> ToCv(const std::vector<Eigen::Vector2d>& points) {
   return out;
 }
 
-Eigen::Matrix3d KMatrix(const CameraIntrinsics& k) {
-  Eigen::Matrix3d m;
-  m << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
-  return m;
-}
-
 // The board's pose in the camera (camera_from_board) from H = K [r1 r2 t] (§4.1): columns scaled
 // by the mean of |p1| and |p2|, signed so that the board lies in front of the camera, then the
 // nearest rotation. False when the points lie on both sides of the camera.
 bool PoseFromHomography(const Eigen::Matrix3d& h, const CameraIntrinsics& k,
                         const std::vector<Eigen::Vector2d>& floor_m, Eigen::Matrix3d* rotation,
                         Eigen::Vector3d* translation) {
-  const Eigen::Matrix3d m = KMatrix(k).inverse() * h;
+  const Eigen::Matrix3d m = k.Matrix().inverse() * h;
   int in_front = 0;
   for (const Eigen::Vector2d& x : floor_m) in_front += (m * x.homogeneous()).z() > 0;
   if (in_front != 0 && in_front != static_cast<int>(floor_m.size())) return false;
@@ -91,7 +85,7 @@ double RefinePose(const std::vector<Eigen::Vector2d>& floor_m,
   for (const Eigen::Vector2d& x : floor_m) object.emplace_back(x.x(), x.y(), 0.0);
   const std::vector<cv::Point2d> image = ToCv(pixels);
   cv::Mat k_cv, r_cv, rvec, tvec;
-  cv::eigen2cv(KMatrix(k), k_cv);
+  cv::eigen2cv(k.Matrix(), k_cv);
   cv::eigen2cv(*rotation, r_cv);
   cv::Rodrigues(r_cv, rvec);
   cv::eigen2cv(*translation, tvec);
@@ -203,17 +197,8 @@ class Reader {
 };
 
 cv::FileStorage OpenJson(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": file not found");
-  if (std::filesystem::file_size(path) == 0) throw InputError(path + ": empty file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON)) {
-      throw InputError(path + ": cannot be read");
-    }
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": not a JSON object (" + e.err + ")");
-  }
-  if (!fs.root().isMap()) throw InputError(path + ": not a JSON object");
+  cv::FileStorage fs = OpenJsonFile(path);
+  if (!fs.root().isMap()) throw InputError(path + ": not a valid JSON object");
   return fs;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <opencv2/core.hpp>
 
+#include "core/depth_io.h"
 #include "core/types.h"
 
 namespace floorbench {
@@ -169,15 +170,6 @@ SequenceFrame ReadFrame(const Reader& r, const cv::FileNode& node, const std::st
   return frame;
 }
 
-// FileStorage's parse errors carry "PATH(LINE): PROBLEM" in func: "line LINE: PROBLEM".
-std::string ParseProblem(const cv::Exception& e, const std::string& path) {
-  const std::string& where = e.func;
-  const std::size_t close = where.find("): ", path.size());
-  if (where.rfind(path + "(", 0) != 0 || close == std::string::npos) return e.err;
-  return "line " + where.substr(path.size() + 1, close - path.size() - 1) + ": " +
-         where.substr(close + 3);
-}
-
 // RGB truth is per-pixel truth of the RGB camera: it needs that camera's intrinsics and poses.
 void CheckRgbTruth(const Reader& r, const Sequence& s) {
   for (std::size_t k = 0; k < s.shots.size(); ++k) {
@@ -202,16 +194,7 @@ cv::FileNode Array(const Reader& r, const cv::FileNode& root, const char* key) {
 }  // namespace
 
 Sequence ReadSequence(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": file not found");
-  if (std::filesystem::file_size(path) == 0) throw InputError(path + ": empty file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON)) {
-      throw InputError(path + ": cannot be read");
-    }
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": not a valid JSON object (" + ParseProblem(e, path) + ")");
-  }
+  const cv::FileStorage fs = OpenJsonFile(path);
   const Reader r(path);
   const cv::FileNode root = fs.root();
   if (!root.isMap()) r.Fail("", "not a JSON object");

@@ -69,8 +69,7 @@ const Pair& ThePair() {
     Pair p;
     p.first = Texture(1);
     const Eigen::Matrix3d floor = TruePair(kFirst, kSecond, 0, kK).homography;
-    const Eigen::Matrix3d k =
-        (Eigen::Matrix3d() << kK.fx, 0, kK.cx, 0, kK.fy, kK.cy, 0, 0, 1).finished();
+    const Eigen::Matrix3d k = kK.Matrix();
     const Eigen::Isometry3d second_from_first = kSecond.inverse() * kFirst;
     const Eigen::Vector3d n = kFirst.linear().transpose() * Eigen::Vector3d(0, 0, 1);
     const double distance = 2.5;

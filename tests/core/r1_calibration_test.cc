@@ -337,8 +337,8 @@ TEST_F(R1File, TakesEitherTheAnglesOrTheMatrix) {
 TEST_F(R1File, BadFilesNameTheFileAndTheProblem) {
   const std::string identity = R"("camera_from_level": [[1, 0, 0], [0, 1, 0], [0, 0, 1]])";
   ExpectBad("", "empty");
-  ExpectBad("pitch 25", "not a JSON object");
-  ExpectBad("[25, 3]", "not a JSON object");
+  ExpectBad("pitch 25", "not a valid JSON object");
+  ExpectBad("[25, 3]", "not a valid JSON object");
   ExpectBad(R"({"height_m": 0.6})", "needs pitch_deg and roll_deg, or camera_from_level");
   ExpectBad(R"({"pitch_deg": 25})", "roll_deg: missing");
   ExpectBad(R"({"roll_deg": 1})", "pitch_deg: missing");
