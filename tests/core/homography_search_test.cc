@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/mono_detector.h"
+
 namespace floorbench {
 namespace {
 
@@ -218,6 +220,23 @@ TEST(Search, OptionsAreChecked) {
   o = {};
   o.min_inliers = o.min_tracks + 1;
   EXPECT_THROW(o.Check(), OptionError);
+}
+
+}  // namespace
+}  // namespace floorbench
+
+namespace floorbench {
+namespace {
+
+TEST(DetectGroundMono, AnUntexturedPairHasTooFewFeatures) {
+  const cv::Mat1b blank(480, 640, static_cast<std::uint8_t>(128));
+  const MonoGroundResult r =
+      DetectGroundMono(blank, blank, CameraIntrinsics{}, LevelRotation::FromAngles(25, 0), {});
+  EXPECT_EQ(r.mono_status, MonoStatus::kTooFewFeatures) << r.message;
+  EXPECT_EQ(r.status, Status::kTooFewPoints);
+  EXPECT_FALSE(r.ok());
+  ASSERT_EQ(r.labels.size(), blank.size());
+  EXPECT_EQ(cv::countNonZero(r.labels), 0);  // all invalid: nothing is said of any pixel
 }
 
 }  // namespace
