@@ -81,6 +81,7 @@ add_subdirectory(tools)
 if(FLOORBENCH_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
-if(FLOORBENCH_FUZZ)
+# The harnesses: fuzzers with FLOORBENCH_FUZZ, their seeds and regressions replayed by the tests.
+if(FLOORBENCH_FUZZ OR FLOORBENCH_BUILD_TESTS)
   add_subdirectory(tests/fuzz)
 endif()

@@ -118,7 +118,9 @@ CameraIntrinsics ReadIntrinsics(const std::string& path) {
     const cv::FileNode node = !fs[a].empty() ? fs[a] : fs[b];
     if (node.empty()) return 0;
     const double value = number(node, !fs[a].empty() ? a : b);
-    if (value != std::floor(value)) throw InputError(path + ": '" + a + "' must be an integer");
+    if (value != std::floor(value) || value < 0 || value > kMaxSide) {  // before the cast
+      throw InputError(path + ": '" + a + "' must be an integer in 0.." + std::to_string(kMaxSide));
+    }
     return static_cast<int>(value);
   };
   k.width = size("width", "image_width");

@@ -1,8 +1,5 @@
 #include "core/depth_io.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,10 +7,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <sstream>
+
+#include "core/image_io.h"
 
 namespace floorbench {
 namespace fs = std::filesystem;
@@ -31,53 +29,6 @@ void WriteEachAtomic(const std::vector<std::pair<Content, std::string>>& outputs
   for (const auto& output : outputs) paths.push_back(output.second);
   WriteFilesAtomic(
       paths, [&](std::size_t i, const std::string& temp) { return write(outputs[i].first, temp); });
-}
-
-// OpenCV picks a decoder by the file's bytes, not its name: a corrupt .png whose bytes look like
-// DICOM reaches GDCM, which aborts the process on its own assertion (tests/fuzz). So the file must
-// start with its extension's signature: PNG's or OpenEXR's.
-void CheckSignature(const std::string& path) {
-  const std::string ext = Lower(fs::path(path).extension().string());
-  static const std::string kPng("\x89PNG\r\n\x1a\n", 8), kExr("\x76\x2f\x31\x01", 4);
-  const std::string* expected = ext == ".png" ? &kPng : ext == ".exr" ? &kExr : nullptr;
-  if (expected == nullptr) return;
-  std::ifstream in(path, std::ios::binary);
-  std::string head(expected->size(), '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  if (in.gcount() != static_cast<std::streamsize>(head.size()) || head != *expected) {
-    throw InputError(path + ": not a " + (ext == ".png" ? "PNG" : "OpenEXR") +
-                     " file (its first bytes are not the format's signature)");
-  }
-}
-
-cv::Mat ReadRaw(const std::string& path) {
-  CheckSignature(path);
-  // OpenCV reads EXR only when asked to (CVE-driven default); the flag is read once, lazily.
-  static std::once_flag exr_flag;
-  std::call_once(exr_flag, [] { ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0); });
-  cv::Mat raw;
-  // libpng and OpenEXR print their own diagnostics on stderr; the InputError below says it once,
-  // with the file's name, so theirs are silenced for the call. stderr is the process's: one
-  // reader at a time, or a thread restores another's /dev/null for good.
-  static std::mutex stderr_mutex;
-  const std::lock_guard<std::mutex> lock(stderr_mutex);
-  std::fflush(stderr);
-  const int saved = ::dup(STDERR_FILENO);
-  const int null_fd = ::open("/dev/null", O_WRONLY);
-  if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, STDERR_FILENO);
-  try {
-    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    raw.release();
-  }
-  if (saved >= 0) {
-    ::dup2(saved, STDERR_FILENO);
-    ::close(saved);
-  }
-  if (null_fd >= 0) ::close(null_fd);
-  if (raw.empty())
-    throw InputError(path + ": cannot be decoded as an image (corrupt or truncated)");
-  return raw;
 }
 
 }  // namespace
@@ -98,7 +49,7 @@ cv::Mat ReadDepthRaw(const std::string& path, std::string* ext) {
   if (*ext != ".png" && *ext != ".exr") {
     throw InputError(path + ": unsupported depth format (use 16-bit PNG or float32 EXR)");
   }
-  const cv::Mat raw = ReadRaw(path);
+  const cv::Mat raw = ReadImage(path);
   if (raw.channels() != 1) {
     throw InputError(path + ": depth must have one channel, this image has " +
                      std::to_string(raw.channels()));
@@ -141,7 +92,7 @@ cv::Mat1w ReadDepthCounts(const std::string& path) {
 
 LabelImage ReadLabels(const std::string& path) {
   if (!fs::is_regular_file(path)) throw InputError(path + ": label image not found");
-  const cv::Mat raw = ReadRaw(path);
+  const cv::Mat raw = ReadImage(path);
   if (raw.type() != CV_8UC1) throw InputError(path + ": labels must be an 8-bit, 1-channel PNG");
   double max_value = 0;
   cv::minMaxLoc(raw, nullptr, &max_value);
@@ -387,6 +338,20 @@ void CheckXmlDeclaration(const std::string& path) {
   }
 }
 
+namespace {
+
+// Every reader looks keys up with fs[key], which asserts (a cv::Exception, not a user's error)
+// when a document's top level is a list or a scalar: a lookup of a key no file has tries them all.
+void CheckTopLevelIsMap(const cv::FileStorage& fs, const std::string& path) {
+  try {
+    (void)fs["floorbench: no such key"];
+  } catch (const cv::Exception&) {
+    throw InputError(path + ": its top level is not a map of keys");
+  }
+}
+
+}  // namespace
+
 cv::FileStorage OpenStorageFile(const std::string& path, const std::string& what) {
   CheckTextFile(path);
   CheckXmlDeclaration(path);
@@ -396,6 +361,7 @@ cv::FileStorage OpenStorageFile(const std::string& path, const std::string& what
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot be parsed as " + what + " (" + ParseProblem(e, path) + ")");
   }
+  CheckTopLevelIsMap(fs, path);
   return fs;
 }
 
@@ -409,6 +375,7 @@ cv::FileStorage OpenJsonFile(const std::string& path) {
   } catch (const cv::Exception& e) {
     throw InputError(path + ": not a valid JSON object (" + ParseProblem(e, path) + ")");
   }
+  CheckTopLevelIsMap(fs, path);
   return fs;
 }
 

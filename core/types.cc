@@ -41,4 +41,31 @@ std::string_view StatusName(Status status) {
   return "unknown";
 }
 
+namespace {
+
+std::string OneLine(const std::string& message) {
+  std::string out;
+  out.reserve(message.size());
+  for (const char c : message) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+InputError::InputError(const std::string& message) : std::runtime_error(OneLine(message)) {}
+
 }  // namespace floorbench

@@ -42,10 +42,12 @@ enum class Status {
 
 std::string_view StatusName(Status status);
 
-// I/O or user-input error at the boundary: the message names the file and the problem.
+// I/O or user-input error at the boundary: the message names the file and the problem. It is one
+// line whatever it quotes: control characters of a hostile name or key are shown escaped (\n).
 class InputError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit InputError(const std::string& message);
+  explicit InputError(const char* message) : InputError(std::string(message)) {}
 };
 
 // What every Options::Check() throws: the offending field's key and the problem, never where the

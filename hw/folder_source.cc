@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/sequence.h"
 #include "hw/depth_source.h"
 #include "hw/recorder.h"
@@ -41,17 +42,11 @@ class FolderSource : public DepthSource {
     frame->depth_mm = ReadDepthCounts(f.depth);
     CheckDepthSize(cv::Mat1f(frame->depth_mm.size()), info_.depth_intrinsics, f.depth);
     frame->colour.release();
-    if (!f.rgb.empty()) frame->colour = ReadColour(f.rgb);
+    if (!f.rgb.empty()) frame->colour = ReadColourImage(f.rgb);
     return ReadStatus::kFrame;
   }
 
  private:
-  static cv::Mat3b ReadColour(const std::string& path) {
-    const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-    if (image.empty()) throw InputError(path + ": cannot be decoded as an image");
-    return image;
-  }
-
   SourceInfo info_;
   std::vector<FolderFrame> frames_;
   std::size_t next_ = 0;

@@ -20,6 +20,7 @@
 
 #include "core/kinect_raw.h"
 #include "hw/depth_source.h"
+#include "hw/fakenect_dump.h"
 
 namespace floorbench::hw {
 namespace {
@@ -64,26 +65,17 @@ std::string AlreadyPlayed(const std::string& dump) {
   return "freenect: fakenect replays " + dump + " once per process and has already been opened";
 }
 
-// fakenect calls exit(1) on a missing FAKENECT_PATH, INDEX.txt or listed file, and reads its
-// index once per process: all are checked here first. Returns the dump's depth frame count.
-int CheckFakenectDump(const std::string& library) {
+// fakenect trusts its dump (hw/fakenect_dump.h) and reads its index once per process: both are
+// checked here first. Returns the dump's depth frame count.
+int CheckFakenect(const std::string& library) {
   const char* path = std::getenv("FAKENECT_PATH");
   if (path == nullptr || *path == '\0') {
     throw InputError("freenect: fakenect is loaded (" + library +
                      ") but FAKENECT_PATH is not set; set it to a dump folder, or take fakenect "
                      "off LD_LIBRARY_PATH to use a real Kinect");
   }
-  const fs::path dump(path);
-  std::ifstream index(dump / "INDEX.txt");
-  if (!index) throw InputError((dump / "INDEX.txt").string() + ": not found (FAKENECT_PATH)");
-  int depth_frames = 0;
-  for (std::string line; std::getline(index, line) && !line.empty();) {
-    if (!fs::is_regular_file(dump / line)) {
-      throw InputError((dump / "INDEX.txt").string() + ": lists " + line + ", which is missing");
-    }
-    if (line[0] == 'd') ++depth_frames;
-  }
-  if (FakenectPlayed().load()) throw InputError(AlreadyPlayed(dump.string()));
+  const int depth_frames = CheckFakenectDump(path).depth_frames;
+  if (FakenectPlayed().load()) throw InputError(AlreadyPlayed(path));
   return depth_frames;
 }
 
@@ -176,7 +168,7 @@ FreenectSource::FreenectSource(int index, const SourceOptions& options) : option
   info_.fps = kFps;
   info_.name = "freenect:" + std::to_string(index);
   if (fakenect_) {
-    info_.frames = CheckFakenectDump(library);
+    info_.frames = CheckFakenect(library);
     info_.name = std::string("fakenect:") + std::getenv("FAKENECT_PATH");
   }
   Open(index, library);

@@ -388,7 +388,8 @@ OpenEdges FindOpenEdges(const Scene& scene, const std::vector<GroundTriangle>& g
   }
   const GroundIndex index(ground);
   OpenEdges open(reach);
-  for (const auto& [key, use] : uses) {
+  for (const auto& entry : uses) {
+    const Use& use = entry.second;  // not a structured binding: clang 14 cannot capture one
     if (use.count != 1) continue;
     const auto& p = ground[use.ground].p;
     const Eigen::Vector3d& a = p[static_cast<std::size_t>(use.edge)];

@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/kinect_raw.h"
 
 namespace floorbench::sim {
@@ -260,15 +261,7 @@ cv::Mat1f ReadDistortionPattern(const std::string& path) {
     throw InputError(path + ": a distortion pattern is a 16-bit .png or a float .exr image");
   }
   if (!fs::is_regular_file(path)) throw InputError(path + ": no such distortion pattern image");
-  EnableExr();
-  cv::Mat raw;
-  try {
-    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    raw.release();
-  }
-  if (raw.empty())
-    throw InputError(path + ": cannot be decoded as an image (corrupt or truncated)");
+  const cv::Mat raw = ReadImage(path);
   cv::Mat1f pattern;
   if (extension == ".png") {
     if (raw.type() != CV_16UC1) {

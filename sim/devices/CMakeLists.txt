@@ -1,12 +1,16 @@
-# The fakenect dump writer (floorbench export fakenect).
-floorbench_add_library(floorbench_devices SOURCES fakenect_export.cc DEPS floorbench_core)
+# The fakenect dump writer (floorbench export fakenect) and what the simulated OpenNI2 device
+# serves (its URI options, the frames), which the driver plugin and tests/fuzz share.
+floorbench_add_library(floorbench_devices SOURCES fakenect_export.cc openni2_driver_content.cc
+  DEPS floorbench_core floorbench_sim)
 # The OpenNI2 driver plugin: built into build/lib/OpenNI2/Drivers beside links to the system's
 # drivers, with build/lib/OpenNI2/OpenNI.ini naming that folder (docs/hardware.md).
-add_library(floorbench_openni2_driver MODULE openni2_driver.cc openni2_driver_content.cc
-  openni2_driver_stream.h)
-target_link_libraries(floorbench_openni2_driver PRIVATE floorbench_sim PkgConfig::OpenNI2)
+add_library(floorbench_openni2_driver MODULE openni2_driver.cc openni2_driver_stream.h)
+target_link_libraries(floorbench_openni2_driver PRIVATE floorbench_devices PkgConfig::OpenNI2)
 # A driver with an unresolved symbol would only fail at dlopen, silently to OpenNI2's clients.
-target_link_options(floorbench_openni2_driver PRIVATE -Wl,--no-undefined)
+# Every symbol resolved at link time, except under a sanitizer: its runtime is the executable's.
+if(NOT FLOORBENCH_SANITIZE)
+  target_link_options(floorbench_openni2_driver PRIVATE -Wl,--no-undefined)
+endif()
 set_target_properties(floorbench_openni2_driver PROPERTIES OUTPUT_NAME FloorbenchSimDevice
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/OpenNI2/Drivers)
 

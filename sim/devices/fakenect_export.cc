@@ -15,6 +15,7 @@
 
 #include "core/camera.h"
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/kinect_raw.h"
 #include "core/sequence.h"
 #include "core/types.h"
@@ -52,8 +53,7 @@ cv::Mat1w ReadDepthMm(const std::string& path) {
 
 cv::Mat3b ReadColourRgb(const std::string& path) {
   if (!fs::is_regular_file(path)) throw InputError(path + ": colour frame not found");
-  const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);  // grey frames come back as BGR
-  if (image.empty()) throw InputError(path + ": not a readable image");
+  const cv::Mat3b image = ReadColourImage(path);  // grey frames come back as BGR
   CheckSize(image, path);
   cv::Mat3b rgb;
   cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/sequence.h"
 #include "core/types.h"
 #include "sim/live_renderer.h"
@@ -133,11 +134,7 @@ class DatasetContent : public SimContent {
   }
 
  private:
-  static cv::Mat3b ReadRgbPng(const std::string& path) {
-    const cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
-    if (m.empty()) throw InputError(path + ": missing or not an image");
-    return BgrToRgb(m);
-  }
+  static cv::Mat3b ReadRgbPng(const std::string& path) { return BgrToRgb(ReadColourImage(path)); }
 
   CameraIntrinsics intrinsics_;
   std::optional<CameraIntrinsics> rgb_intrinsics_;

@@ -1,6 +1,7 @@
 # hw/: sources, recorder and simulated devices, through the real OpenNI2 and libfreenect.
 floorbench_add_test(hw folder_source SOURCES folder_source_test.cc DEPS floorbench_hw floorbench_sim)
 floorbench_add_test(hw recorder SOURCES recorder_test.cc DEPS floorbench_hw)
+floorbench_add_test(hw fakenect_dump SOURCES fakenect_dump_test.cc DEPS floorbench_hw)
 # Through OpenNI2 with the simulated device: the test runs in a private mount namespace whose
 # /etc/openni2/OpenNI.ini names build/lib/OpenNI2/Drivers (with_sim_openni2.sh; needs root).
 add_executable(test_hw_openni2 openni2_test.cc)

@@ -362,7 +362,7 @@ TEST_F(SensorModelFiles, BadPatternsAreOneLineNamingTheFile) {
   cv::imwrite(Path("eight.png"), cv::Mat1b(480, 640, std::uint8_t{128}));
   expect("{\"distortion\": \"eight.png\"}", Path("eight.png"), "16-bit");
   WriteText("corrupt.png", "\x89PNG\r\n\x1a\n not really");
-  expect("{\"distortion\": \"corrupt.png\"}", Path("corrupt.png"), "cannot be decoded");
+  expect("{\"distortion\": \"corrupt.png\"}", Path("corrupt.png"), "corrupt PNG header");
   WriteDistortionPattern(cv::Mat1f(640, 640, 1.f), Path("square.exr"));
   expect("{\"distortion\": \"square.exr\"}", Path("square.exr"), "aspect ratio");
   cv::imwrite(Path("colour.exr"), cv::Mat3f(480, 640, cv::Vec3f(1, 1, 1)));

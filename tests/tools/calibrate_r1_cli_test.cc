@@ -122,7 +122,7 @@ TEST_F(CalibrateR1CliTest, TakesGreyJpegsAndIntrinsicsWithoutASize) {
 TEST_F(CalibrateR1CliTest, RefusesBadInputsWithOneLine) {
   ExpectRefused(Args(Path("missing.png"), intrinsics_), "missing.png: file not found");
   const std::string corrupt = WriteText("corrupt.png", "not a PNG");
-  ExpectRefused(Args(corrupt, intrinsics_), "corrupt.png: cannot be read as an image");
+  ExpectRefused(Args(corrupt, intrinsics_), "corrupt.png: not a PNG file");
   // A floor without a board (the core tests try the wrong size on a board: a slow search).
   const std::string blank = Path("blank.png");
   ASSERT_TRUE(cv::imwrite(blank, cv::Mat3b(240, 320, cv::Vec3b(90, 100, 110))));

@@ -15,6 +15,7 @@
 
 #include "core/camera.h"
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/r1_calibration.h"
 #include "core/types.h"
 #include "tools/floorbench/commands.h"
@@ -45,19 +46,6 @@ void CheckOutputs(const CalibrateR1Args& args) {
   if (!args.overlay.empty() && !cv::haveImageWriter(args.overlay)) {
     throw InputError(args.overlay + ": --overlay is not an image file name (.png, .jpg)");
   }
-}
-
-// The image as 8-bit BGR (grey images too, for the overlay's colours).
-cv::Mat3b ReadImage(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw InputError(path + ": file not found");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-    image.release();
-  }
-  if (image.empty()) throw InputError(path + ": cannot be read as an image (PNG or JPEG)");
-  return image;
 }
 
 // Intrinsics without a size take the image's; with one, it must be the image's.
@@ -135,7 +123,7 @@ int RunCalibrateR1(const CalibrateR1Args& args) {
   }
   const BoardSpec board = ParseBoard(args.board, args.square_m, "--board");
   CheckOutputs(args);
-  const cv::Mat3b image = ReadImage(args.image);
+  const cv::Mat3b image = ReadColourImage(args.image);  // grey too, for the overlay
   const CameraIntrinsics k = ImageIntrinsics(args, image);
   const R1Calibration c = CalibrateR1(image, board, k);
   if (c.status != Status::kOk) throw InputError(args.image + ": " + c.message);

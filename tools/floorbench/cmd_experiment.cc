@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/overlay.h"
 #include "core/sequence.h"
 #include "core/types.h"
@@ -123,9 +124,9 @@ void DrawOverlays(const fs::path& folder, const std::vector<EvaluationSummary>& 
     const LabelImage truth = ReadLabels(label_path);
     if (truth.size() != depth.size()) throw InputError(label_path + ": size differs from depth");
     const std::string rgb_path = (folder / "rgb" / (stem + ".png")).string();
-    const cv::Mat3b rgb = cv::imread(rgb_path);
-    if (rgb.empty() || rgb.cols != rgb_k.width || rgb.rows != rgb_k.height) {
-      throw InputError(rgb_path + ": missing, unreadable or not the RGB camera's size");
+    const cv::Mat3b rgb = ReadColourImage(rgb_path);
+    if (rgb.cols != rgb_k.width || rgb.rows != rgb_k.height) {
+      throw InputError(rgb_path + ": not the RGB camera's size");
     }
     std::vector<cv::Mat> row;
     auto add = [&](const LabelImage& labels) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/sequence.h"
 #include "tools/floorbench/detectors/homography.h"
 #include "tools/floorbench/detectors/options_json.h"
@@ -301,17 +302,7 @@ std::string PerPairCsv(const std::vector<PairRow>& rows) {
 
 }  // namespace
 
-cv::Mat ReadPairImage(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw InputError(path + ": file not found");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    image.release();
-  }
-  if (image.empty()) throw InputError(path + ": cannot be read as an image (PNG or JPEG)");
-  return image;
-}
+cv::Mat ReadPairImage(const std::string& path) { return ReadImage(path); }
 
 PairEvaluationSummary EvaluatePairs(const PairEvaluationOptions& o) {
   if (o.stride < 1) throw InputError("--stride: must be at least 1");

@@ -11,6 +11,7 @@
 
 #include "core/camera.h"
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/mono_detector.h"
 #include "core/r1_calibration.h"
 #include "core/sequence.h"
@@ -41,8 +42,7 @@ std::string FrameName(int i, const char* extension = "png") {
 // R1 as a user makes it: calibrate-r1 on the checkerboard recipe's image, written to OUT/R1.json.
 Json CalibrateFromBoard(const fs::path& board, const fs::path& out) {
   const std::string image_path = (board / "rgb" / FrameName(0)).string();
-  const cv::Mat image = cv::imread(image_path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw InputError(image_path + ": cannot be read");
+  const cv::Mat image = ReadImage(image_path);
   const CameraIntrinsics k = ReadIntrinsics((board / "rgb_intrinsics.yaml").string());
   const R1Calibration c = CalibrateR1(image, BoardSpec{}, k);
   if (c.status != Status::kOk)
@@ -80,8 +80,8 @@ int PairToDraw(const PairEvaluationSummary& unconstrained) {
 // Fig. 3: the chosen pair with each search's features (green ground, red not) and mask.
 void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string& r1_path,
                   const std::vector<detectors::Override>& base, const fs::path& out) {
-  const cv::Mat first = cv::imread((dataset / "rgb" / FrameName(row.first)).string());
-  const cv::Mat second = cv::imread((dataset / "rgb" / FrameName(row.second)).string());
+  const cv::Mat first = ReadColourImage((dataset / "rgb" / FrameName(row.first)).string());
+  const cv::Mat second = ReadColourImage((dataset / "rgb" / FrameName(row.second)).string());
   const CameraIntrinsics k = ReadIntrinsics((dataset / "rgb_intrinsics.yaml").string());
   const detectors::DetectorInfo& info =
       detectors::FindDetector("homography", detectors::InputKind::kImagePair);
