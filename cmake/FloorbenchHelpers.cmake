@@ -8,6 +8,15 @@ function(floorbench_add_library name)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
+# floorbench_hot_code(TARGET): the per-pixel loops the tests spend their time in (core, sim) are
+# built at -O1 or better even in a sanitizer build at -O0, whose tests would otherwise take
+# minutes; the rest stays quick to build.
+function(floorbench_hot_code target)
+  if(FLOORBENCH_SANITIZE OR FLOORBENCH_TSAN)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:-O1>)
+  endif()
+endfunction()
+
 # floorbench_add_test(MODULE NAME SOURCES ... DEPS ...) registers ctest "MODULE/NAME".
 function(floorbench_add_test module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
@@ -24,4 +33,13 @@ function(floorbench_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(bench_${name} ${ARG_SOURCES})
   target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+endfunction()
+
+# floorbench_without_leak_check(TEST ...): under FLOORBENCH_SANITIZE, LeakSanitizer is off for
+# these tests. OpenNI2 unloads its drivers before LeakSanitizer reports, so the allocations they
+# never free have no stack left to suppress by; the rest of ASan stays on.
+function(floorbench_without_leak_check)
+  if(FLOORBENCH_SANITIZE)
+    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT ASAN_OPTIONS=detect_leaks=0)
+  endif()
 endfunction()

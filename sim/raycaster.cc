@@ -2,8 +2,6 @@
 
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
-#include <tbb/blocked_range2d.h>
-#include <tbb/parallel_for.h>
 #include <xmmintrin.h>
 
 #include <algorithm>
@@ -13,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/parallel.h"
 #include "sim/shading.h"
 
 namespace floorbench::sim {
@@ -270,10 +269,11 @@ void RayCaster::CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wor
 template <typename Tile>
 void RayCaster::ForEachTile(const CameraIntrinsics& k, const Tile& tile) const {
   constexpr int kTile = 16;
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, k.height, kTile, 0, k.width, kTile),
-                    [&](const tbb::blocked_range2d<int>& r) {
-                      tile(r.cols().begin(), r.rows().begin(), r.cols().end(), r.rows().end());
-                    });
+  const int columns = (k.width + kTile - 1) / kTile, rows = (k.height + kTile - 1) / kTile;
+  ParallelFor(0, columns * rows, [&](int t) {
+    const int x0 = t % columns * kTile, y0 = t / columns * kTile;
+    tile(x0, y0, std::min(x0 + kTile, k.width), std::min(y0 + kTile, k.height));
+  });
 }
 
 template <int N>

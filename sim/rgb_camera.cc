@@ -1,7 +1,5 @@
 #include "sim/rgb_camera.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -11,6 +9,7 @@
 
 #include "core/types.h"
 #include "sim/json_fields.h"
+#include "sim/parallel.h"
 #include "sim/shading.h"
 
 namespace floorbench::sim {
@@ -187,7 +186,7 @@ cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sig
   cv::Mat3b out(radiance.rows, radiance.cols);
   const auto scale = static_cast<float>(exposure * kSteps);
   // One generator per row, seeded by the row: the same image whatever the thread count.
-  tbb::parallel_for(0, radiance.rows, [&](int v) {
+  ParallelFor(0, radiance.rows, [&](int v) {
     std::mt19937 rng(seed ^ (0x9e3779b9u * static_cast<std::uint32_t>(v + 1)));
     std::normal_distribution<float> noise(0.f, static_cast<float>(noise_sigma));
     for (int u = 0; u < radiance.cols; ++u) {

@@ -1,16 +1,24 @@
 #!/usr/bin/env bash
-# Installs what is missing, configures and builds floorbench (Release) into build/.
-# Usage: tools/build.sh [demo|test]   demo: then run the main job; test: then run every test.
-# The main job: the depth paper's experiments on 60-frame versions of the recipe datasets
-# (render, every detector, scores, figures), about a minute on 2 cores; report in paper_report/.
+# Installs what is missing, then builds and runs floorbench.
+# Usage: tools/build.sh [demo|test|sanitize]
+#   (none)    configure and build the Release tree, build/
+#   demo      build/, then the main job: the depth paper's experiments on 60-frame versions of the
+#             recipe datasets (render, every detector, scores, figures), about 2 min on 2 cores;
+#             report in paper_report/
+#   test      build/, then every test in it (what CI runs, .ci/run)
+#   sanitize  every test under ASan + UBSan in build-asan/, then each fuzz harness for a few
+#             seconds (tools/sanitize.sh ci; 25 min on 2 cores, beyond CI's 20)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j "$(nproc)"
+release() {
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  cmake --build build -j "$(nproc)"
+}
 case "${1:-}" in
-  demo) build/bin/floorbench experiment paper --frames 60 --out paper_report ;;
-  test) ctest --test-dir build --output-on-failure -j "$(nproc)" ;;
-  "") ;;
-  *) echo "usage: tools/build.sh [demo|test]" >&2; exit 2 ;;
+  demo) release && build/bin/floorbench experiment paper --frames 60 --out paper_report ;;
+  test) release && ctest --test-dir build --output-on-failure -j "$(nproc)" ;;
+  sanitize) bash tools/sanitize.sh ci ;;
+  "") release ;;
+  *) echo "usage: tools/build.sh [demo|test|sanitize]" >&2; exit 2 ;;
 esac

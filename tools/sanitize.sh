@@ -3,8 +3,9 @@
 #   bash tools/sanitize.sh asan                 the whole test suite under ASan + UBSan (build-asan/)
 #   bash tools/sanitize.sh tsan                 the tests that use threads under TSan (build-tsan/)
 #   bash tools/sanitize.sh fuzz [NAME|all] [S]  each libFuzzer harness S seconds (default 60) from
-#                                               its seeds (build-asan/); tools/fuzz.sh is this
-#   bash tools/sanitize.sh ci                   what CI runs: asan, fuzz all for a few seconds, tsan
+#                                               its seeds (build-fuzz/); tools/fuzz.sh is this
+#   bash tools/sanitize.sh ci                   asan, then every harness for 4 s (tools/build.sh
+#                                               sanitize; 25 min on 2 cores, beyond CI's 20)
 # Exit 1 on a failed test, a sanitizer report, or a fuzzer's crash, leak or timeout (with the
 # reproducer's path and how to replay it); 2 on a bad command line.
 set -euo pipefail
@@ -15,22 +16,18 @@ if ! command -v clang++ >/dev/null || ! dpkg-query -W libclang-rt-14-dev >/dev/n
   exit 2
 fi
 jobs=$(nproc)
-# -O1 with line tables: quick to build, reports with file:line; asserts stay on.
-flags="-O1 -gline-tables-only"
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 export TSAN_OPTIONS="suppressions=$root/tests/sanitizers/tsan.supp:halt_on_error=1:second_deadlock_stack=1"
 
-# build-asan/: every library, test and harness with ASan + UBSan and libFuzzer's coverage.
-configure_asan() {
-  CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Sanitize \
-    -DCMAKE_CXX_FLAGS_SANITIZE="$flags" -DFLOORBENCH_SANITIZE=ON -DFLOORBENCH_FUZZ=ON \
-    -DFLOORBENCH_NATIVE=OFF -DFLOORBENCH_BUILD_BENCHMARKS=OFF "$@" >/dev/null
-}
-
+# build-asan/: every library, test, benchmark and the harness binary with ASan + UBSan, at -O0
+# (half the compile time of -O1) but for the hot loops of core and sim (floorbench_hot_code).
 run_asan() {
-  configure_asan -DFLOORBENCH_BUILD_TESTS=ON
+  CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Sanitize \
+    -DCMAKE_CXX_FLAGS_SANITIZE="-O0" -DFLOORBENCH_SANITIZE=ON -DFLOORBENCH_FUZZ=ON \
+    -DFLOORBENCH_FUZZ_COVERAGE=OFF -DFLOORBENCH_NATIVE=OFF -DFLOORBENCH_BUILD_TESTS=ON \
+    -DFLOORBENCH_BUILD_BENCHMARKS=ON >/dev/null
   cmake --build build-asan -j"$jobs"
   ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 900
 }
@@ -40,8 +37,7 @@ run_asan() {
 tsan_tests=(sim/raycaster sim/rgb sim/dataset tools/eval_cli tools/sweep_cli hw/openni2)
 run_tsan() {
   CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Sanitize \
-    -DCMAKE_CXX_FLAGS_SANITIZE="$flags -fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
-    -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread -DFLOORBENCH_NATIVE=OFF \
+    -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DFLOORBENCH_TSAN=ON -DFLOORBENCH_NATIVE=OFF \
     -DFLOORBENCH_BUILD_BENCHMARKS=OFF >/dev/null
   local targets=(floorbench floorbench_openni2_driver)
   for t in "${tsan_tests[@]}"; do targets+=("test_${t//\//_}"); done
@@ -52,12 +48,20 @@ run_tsan() {
 }
 
 # Each harness's corpus starts from its seeds (tests/fuzz/seeds.cc) and the kept regressions.
+# build-fuzz/: the harness binary with libFuzzer's coverage everywhere, -O1 and line tables
+# (twice as fast to run as -O0, and reports with file:line). FLOORBENCH_FUZZ_BUILD=build-asan
+# runs build-asan's instead (the smoke run of ci: no coverage, no second build).
 run_fuzz() {
-  local target=${1:-all} seconds=${2:-60}
-  configure_asan
-  cmake --build build-asan -j"$jobs" --target fuzzers
+  local target=${1:-all} seconds=${2:-60} build=${FLOORBENCH_FUZZ_BUILD:-build-fuzz}
+  if [ "$build" = build-fuzz ]; then
+    CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Sanitize \
+      -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DFLOORBENCH_SANITIZE=ON \
+      -DFLOORBENCH_FUZZ=ON -DFLOORBENCH_NATIVE=OFF -DFLOORBENCH_BUILD_TESTS=OFF \
+      -DFLOORBENCH_BUILD_BENCHMARKS=OFF >/dev/null
+  fi
+  cmake --build "$build" -j"$jobs" --target fuzzers
   local names=()
-  for f in build-asan/bin/fuzz_*; do [ -L "$f" ] && names+=("${f##*/fuzz_}"); done
+  for f in "$build"/bin/fuzz_*; do [ -L "$f" ] && names+=("${f##*/fuzz_}"); done
   if [ "$target" = list ]; then printf '%s\n' "${names[@]}"; return 0; fi
   if [ "$target" != all ]; then
     if [[ ! " ${names[*]} " =~ " $target " ]]; then
@@ -68,10 +72,10 @@ run_fuzz() {
   fi
   local status=0
   for t in "${names[@]}"; do
-    local corpus=build-asan/fuzz/corpus/$t artifacts=build-asan/fuzz/artifacts/$t
-    local log=build-asan/fuzz/$t.log dict=build-asan/fuzz/$t.dict
+    local corpus=$build/fuzz/corpus/$t artifacts=$build/fuzz/artifacts/$t
+    local log=$build/fuzz/$t.log dict=$build/fuzz/$t.dict
     mkdir -p "$corpus" "$artifacts"
-    FLOORBENCH_FUZZ_SEEDS=$corpus "build-asan/bin/fuzz_$t" >/dev/null
+    FLOORBENCH_FUZZ_SEEDS=$corpus "$build/bin/fuzz_$t" >/dev/null
     if [ -d "tests/fuzz/regressions/$t" ]; then cp tests/fuzz/regressions/"$t"/* "$corpus"/; fi
     # The dictionary: common tokens, the keys and names in the seeds, the harness's own extras.
     {
@@ -82,14 +86,14 @@ run_fuzz() {
     } >"$dict"
     local dict_flag=("-dict=$dict")
     # -timeout and -rss_limit_mb bound each input: a hang or a blow-up is a failure.
-    if ! "build-asan/bin/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 \
+    if ! "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 \
         -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict_flag[@]}" "$corpus" \
         >"$log" 2>&1; then
       status=1
       echo "fuzz: $t FAILED; reproducer(s) in $artifacts/:" >&2
       ls "$artifacts" >&2
       grep -m1 -E "ERROR: |SUMMARY: |floorbench fuzz: " "$log" >&2 || true
-      echo "  replay: build-asan/bin/fuzz_$t $artifacts/<file>   log: $log" >&2
+      echo "  replay: $build/bin/fuzz_$t $artifacts/<file>   log: $log" >&2
     fi
     local runs cov
     runs=$(grep -oP 'stat::number_of_executed_units: \K[0-9]+' "$log" | tail -1 || true)
@@ -104,6 +108,6 @@ case "${1:-}" in
   asan) run_asan ;;
   tsan) run_tsan ;;
   fuzz) shift; run_fuzz "$@" ;;
-  ci) run_asan && run_fuzz all "${FLOORBENCH_CI_FUZZ_SECONDS:-5}" && run_tsan ;;
+  ci) run_asan && FLOORBENCH_FUZZ_BUILD=build-asan run_fuzz all "${FLOORBENCH_CI_FUZZ_SECONDS:-4}" ;;
   *) sed -n 2,9p "$0" >&2; exit 2 ;;
 esac

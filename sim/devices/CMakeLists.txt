@@ -8,7 +8,7 @@ add_library(floorbench_openni2_driver MODULE openni2_driver.cc openni2_driver_st
 target_link_libraries(floorbench_openni2_driver PRIVATE floorbench_devices PkgConfig::OpenNI2)
 # A driver with an unresolved symbol would only fail at dlopen, silently to OpenNI2's clients.
 # Every symbol resolved at link time, except under a sanitizer: its runtime is the executable's.
-if(NOT FLOORBENCH_SANITIZE)
+if(NOT FLOORBENCH_SANITIZE AND NOT FLOORBENCH_TSAN)
   target_link_options(floorbench_openni2_driver PRIVATE -Wl,--no-undefined)
 endif()
 set_target_properties(floorbench_openni2_driver PROPERTIES OUTPUT_NAME FloorbenchSimDevice

@@ -22,3 +22,4 @@ set_tests_properties(hw/freenect PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${FREEN
 # The real libfreenect with no Kinect plugged in.
 floorbench_add_test(hw freenect_no_device SOURCES freenect_no_device_test.cc DEPS floorbench_hw)
 target_compile_definitions(test_hw_folder_source PRIVATE FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+floorbench_without_leak_check(hw/openni2 hw/openni2_no_device)

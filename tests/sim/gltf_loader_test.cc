@@ -573,7 +573,8 @@ TEST_F(GltfSceneTest, LightErrors) {
   auto with_light = [&](const json& light, const json& reference) {
     Gltf gltf = Floor();
     gltf.doc()["extensionsUsed"] = {"KHR_lights_punctual"};
-    gltf.doc()["extensions"]["KHR_lights_punctual"]["lights"] = {light};
+    gltf.doc()["extensions"]["KHR_lights_punctual"]["lights"] =
+        json::array({light});  // clang reads a bare {light} as light itself
     gltf.AddNode({{"extensions", {{"KHR_lights_punctual", reference}}}});
     return gltf;
   };

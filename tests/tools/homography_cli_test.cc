@@ -426,7 +426,7 @@ TEST_F(HomographyCliTest, BadInputsNameTheFileAndWriteNothing) {
   };
   const std::vector<Case> cases = {
       {"--pair " + Path("nowhere.png") + " " + b + k + r1, "nowhere.png: file not found"},
-      {"--pair " + a + " " + Path("corrupt.png") + k + r1, "corrupt.png: cannot be read"},
+      {"--pair " + a + " " + Path("corrupt.png") + k + r1, "corrupt.png: not a PNG file"},
       {"--pair " + a + " " + Path("small.png") + k + r1, "small.png: 320x240"},
       {"--pair " + a + " " + b + r1, "--intrinsics"},
       {"--pair " + a + " " + b + " --intrinsics " + Path("nowhere.yaml") + r1, "nowhere.yaml"},

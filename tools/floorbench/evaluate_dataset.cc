@@ -1,7 +1,5 @@
 #include "tools/floorbench/evaluate_dataset.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -10,6 +8,7 @@
 
 #include "core/depth_io.h"
 #include "core/sequence.h"
+#include "sim/parallel.h"
 #include "tools/floorbench/frames.h"
 
 namespace floorbench::cli {
@@ -239,7 +238,7 @@ EvaluationSummary EvaluateDataset(const EvaluationOptions& o) {
   std::atomic<int> done{0}, runs{0};
   const bool one_pass = !o.per_threshold &&
                         std::all_of(s.grid.begin(), s.grid.end(), [](double t) { return t >= 0; });
-  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+  sim::ParallelFor(std::size_t{0}, n, [&](std::size_t i) {
     int frame_runs = 0;
     s.outcomes[i] = EvaluateFrame(d, i, built, s.grid, one_pass, &frame_runs);
     runs += frame_runs;
