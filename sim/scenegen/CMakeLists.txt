@@ -5,6 +5,3 @@ floorbench_add_library(floorbench_scenegen
 # Generated scenes are committed and compared byte for byte: no fused multiply-adds, so the bytes
 # do not depend on whether the build machine has FMA.
 target_compile_options(floorbench_scenegen PRIVATE -ffp-contract=off)
-# An optimizing compiler folds math on constants at compile time, correctly rounded, where -O0
-# calls libm, which may differ in the last bit: the committed bytes are an optimized build's.
-floorbench_hot_code(floorbench_scenegen)
