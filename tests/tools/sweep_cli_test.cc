@@ -87,6 +87,8 @@ TEST_F(SweepCliTest, SurvivesSigkill) {
   std::system(("kill -9 $(cat " + Path("pid") + ") 2>/dev/null; sleep 0.2").c_str());
   long long partial_cells = 0, partial_rows = 0;
   for (const auto& e : fs::directory_iterator(db + ".shards")) {
+    // Not the hot journals: the first reader of a shard rolls its journal back and deletes it.
+    if (e.path().extension() != ".sqlite") continue;
     const auto counts = Counts(e.path().string());
     EXPECT_EQ(counts[0], counts[1]) << e.path();
     EXPECT_EQ(counts[0], counts[2] * 3) << e.path();  // whole cells only: 3 frames each
