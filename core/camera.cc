@@ -13,7 +13,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kMaxSide = 16384;
 
 }  // namespace
@@ -42,9 +41,9 @@ Eigen::Isometry3d CameraPose::WorldFromCamera() const {
   // Level camera: x right = -X (world left is +X when Y is up and Z forward), y down = -Y, z = +Z.
   const Eigen::Matrix3d level = Eigen::Vector3d(-1, -1, 1).asDiagonal();
   const Eigen::Matrix3d rotation =
-      Eigen::AngleAxisd(yaw_deg * kDegToRad, Eigen::Vector3d::UnitY()).toRotationMatrix() * level *
-      Eigen::AngleAxisd(-pitch_deg * kDegToRad, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-      Eigen::AngleAxisd(roll_deg * kDegToRad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      Eigen::AngleAxisd(yaw_deg * kRadPerDeg, Eigen::Vector3d::UnitY()).toRotationMatrix() * level *
+      Eigen::AngleAxisd(-pitch_deg * kRadPerDeg, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+      Eigen::AngleAxisd(roll_deg * kRadPerDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   world_from_camera.linear() = rotation;
   world_from_camera.translation() = Eigen::Vector3d(x_m, height_m, z_m);

@@ -17,11 +17,6 @@ namespace floorbench {
 namespace fs = std::filesystem;
 namespace {
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
 // (content, path) pairs through WriteFilesAtomic, each written by write(content, temp).
 template <typename Content, typename Write>
 void WriteEachAtomic(const std::vector<std::pair<Content, std::string>>& outputs, Write write) {
@@ -45,7 +40,7 @@ namespace {
 cv::Mat ReadDepthRaw(const std::string& path, std::string* ext) {
   if (!fs::exists(path)) throw InputError(path + ": file not found");
   if (!fs::is_regular_file(path)) throw InputError(path + ": not a regular file");
-  *ext = Lower(fs::path(path).extension().string());
+  *ext = AsciiLower(fs::path(path).extension().string());
   if (*ext != ".png" && *ext != ".exr") {
     throw InputError(path + ": unsupported depth format (use 16-bit PNG or float32 EXR)");
   }
@@ -287,7 +282,7 @@ std::vector<std::string> ListDepthFrames(const std::string& folder) {
   }
   std::vector<std::string> frames;
   for (const auto& entry : fs::directory_iterator(folder)) {
-    const std::string ext = Lower(entry.path().extension().string());
+    const std::string ext = AsciiLower(entry.path().extension().string());
     const std::string name = entry.path().filename().string();
     if (entry.is_regular_file() && !name.starts_with(".") && (ext == ".png" || ext == ".exr")) {
       frames.push_back(entry.path().string());
@@ -383,6 +378,11 @@ std::string FrameFileName(int index, const std::string& extension) {
   char name[32];
   std::snprintf(name, sizeof name, "%06d.", index);
   return name + extension;
+}
+
+bool SamePath(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return !a.empty() && !b.empty() && fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
 void CheckNewFolder(const std::string& folder, const std::string& what) {

@@ -38,6 +38,10 @@ std::string FrameFileName(int index, const std::string& extension = "png");
 // folder") unless `folder` is absent or an empty folder.
 void CheckNewFolder(const std::string& folder, const std::string& what);
 
+// Whether a and b, both non-empty, name the same file (existing or not): an output must not
+// overwrite an input.
+bool SamePath(const std::string& a, const std::string& b);
+
 // Reads a label PNG (8-bit, one channel, values 0-3 as in types.h). Throws InputError naming the
 // file: missing, unreadable, wrong type, or a value above 3.
 LabelImage ReadLabels(const std::string& path);

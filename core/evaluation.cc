@@ -13,7 +13,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kMaxGrid = 10000;  // values of a threshold grid at most
 
 double ParseNumber(const std::string& text, const std::string& what) {

@@ -12,8 +12,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
 Eigen::Matrix3d KInverse(const CameraIntrinsics& k) {
   Eigen::Matrix3d m;
   m << 1 / k.fx, 0, -k.cx / k.fx, 0, 1 / k.fy, -k.cy / k.fy, 0, 0, 1;

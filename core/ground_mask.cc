@@ -210,8 +210,7 @@ GroundMask ComputeGroundMask(const cv::Mat1b& first, const cv::Mat1b& second,
       state[x] = below[x] ? seen : kNotGround;
     }
   }
-  mask.milliseconds =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  mask.milliseconds = MillisecondsSince(start);
   return mask;
 }
 

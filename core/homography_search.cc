@@ -14,8 +14,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
 // Tracks in pixels and, where they have one, their level rays in both images.
 struct Problem {
   const CameraIntrinsics* k = nullptr;
@@ -592,8 +590,7 @@ HomographySearchResult SearchGroundHomography(const std::vector<FeatureTrack>& t
     result.inlier.assign(tracks.size(), 0);
     result.inliers = 0;
   }
-  result.milliseconds =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  result.milliseconds = MillisecondsSince(start);
   return result;
 }
 

@@ -21,11 +21,6 @@ namespace fs = std::filesystem;
 
 enum class Format { kPng, kJpeg, kExr };
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
 std::uint32_t Big32(const std::string& b, std::size_t at) {
   return (std::uint32_t(std::uint8_t(b[at])) << 24) |
          (std::uint32_t(std::uint8_t(b[at + 1])) << 16) |
@@ -147,7 +142,7 @@ cv::Mat DecodeQuietly(const std::string& path, int flags) {
 cv::Mat ReadImage(const std::string& path, int flags) {
   if (!fs::exists(path)) throw InputError(path + ": file not found");
   if (!fs::is_regular_file(path)) throw InputError(path + ": not a regular file");
-  const std::string ext = Lower(fs::path(path).extension().string());
+  const std::string ext = AsciiLower(fs::path(path).extension().string());
   Format format;
   if (ext == ".png") {
     format = Format::kPng;

@@ -6,11 +6,6 @@
 namespace floorbench {
 namespace {
 
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
 void Fail(MonoStatus status, std::string message, const cv::Size& size, MonoGroundResult* r) {
   r->mono_status = status;
   r->status = ToStatus(status);

@@ -12,10 +12,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
 // Cells narrower than this hold too few Harris maxima to be worth a share of the corners.
 constexpr int kMinCellPx = 16;
 // cornerSubPix's half window: 7 x 7 pixels. Larger windows gain nothing on a true corner and

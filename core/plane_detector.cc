@@ -16,8 +16,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
 struct Sample {
   float u, v, w;  // w = 1 / z
 };
@@ -118,14 +116,14 @@ GroundPlane GroundPlane::FromInverseDepth(double alpha, double beta, double gamm
   const double norm = scaled.norm();
   p.height_m = norm > 0 ? 1.0 / norm : INFINITY;
   p.up_in_camera = -scaled * p.height_m;
-  p.pitch_deg = std::asin(std::clamp(-p.up_in_camera.z(), -1.0, 1.0)) * kRadToDeg;
-  p.roll_deg = std::atan2(-p.up_in_camera.x(), -p.up_in_camera.y()) * kRadToDeg;
+  p.pitch_deg = std::asin(std::clamp(-p.up_in_camera.z(), -1.0, 1.0)) * kDegPerRad;
+  p.roll_deg = std::atan2(-p.up_in_camera.x(), -p.up_in_camera.y()) * kDegPerRad;
   return p;
 }
 
 GroundPlane GroundPlane::FromPose(double height_m, double pitch_deg, double roll_deg,
                                   const CameraIntrinsics& k) {
-  const double phi = pitch_deg / kRadToDeg, psi = roll_deg / kRadToDeg;
+  const double phi = pitch_deg / kDegPerRad, psi = roll_deg / kDegPerRad;
   const Eigen::Vector3d n(-std::sin(psi) * std::cos(phi), -std::cos(psi) * std::cos(phi),
                           -std::sin(phi));
   // Inverse depth -(n . ray)/h expanded in u and v.

@@ -19,7 +19,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 // Points whose spread across their main direction is below this fraction of the spread along it
 // are taken as collinear: no plane (or no view of it) follows from them.
 constexpr double kMinSpreadRatio = 1e-3;

@@ -8,8 +8,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-
 // Depth bin of every pixel, kNoBin where invalid, so scoring an angle reads one uint16 a sample.
 constexpr std::uint16_t kNoBin = 0xFFFF;
 
@@ -171,7 +169,7 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
   std::vector<double> radians;
   for (int i = 0; i < steps; ++i) {
     search.angles_deg.push_back(options.min_angle_deg + i * options.angle_step_deg);
-    radians.push_back(search.angles_deg.back() * kDegToRad);
+    radians.push_back(search.angles_deg.back() * kRadPerDeg);
   }
   search.scores = CoarseScores(grid, radians, options.coarse_stride_px, bins);
   const int best = static_cast<int>(std::max_element(search.scores.begin(), search.scores.end()) -
@@ -188,7 +186,7 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
     const double deg = search.best_deg + (i - kFine / 2) * fine_step;
     // The refinement stays inside the user's angle range.
     const bool inside = deg >= options.min_angle_deg - 1e-9 && deg <= options.max_angle_deg + 1e-9;
-    fine[i] = inside ? ScoreAngle(grid, deg * kDegToRad, options.search_stride_px, counts, touched)
+    fine[i] = inside ? ScoreAngle(grid, deg * kRadPerDeg, options.search_stride_px, counts, touched)
                      : -1.0;
     if (fine[i] > fine[fi]) fi = i;
   }
@@ -211,7 +209,8 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   CurveDetectionResult result;
   const RollSearch search = SearchRoll(depth, intrinsics, options);
   result.roll_deg = search.best_deg;
-  const double s = std::sin(search.best_deg * kDegToRad), c = std::cos(search.best_deg * kDegToRad);
+  const double s = std::sin(search.best_deg * kRadPerDeg),
+               c = std::cos(search.best_deg * kRadPerDeg);
 
   // Rotated rows cy + s x + c y, as integers from row_offset; the envelope is their maximum depth.
   const double half =

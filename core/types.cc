@@ -1,6 +1,20 @@
 #include "core/types.h"
 
+#include <algorithm>
+#include <cctype>
+
 namespace floorbench {
+
+std::string AsciiLower(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
+}
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
 
 std::string_view LabelName(Label label) {
   switch (label) {

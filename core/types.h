@@ -1,7 +1,10 @@
 // Shared types of floorbench's core: label encoding, statuses, errors.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
+#include <limits>
+#include <numbers>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +18,19 @@ namespace floorbench {
 using DepthImage = cv::Mat1f;
 // Label images are CV_8U with the values of Label.
 using LabelImage = cv::Mat1b;
+
+// Degrees at the interfaces (options, reports, files), radians inside.
+inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+// A figure that does not exist: a rate over no pixels, a frame without a fit.
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The text with its ASCII letters lower-cased: file extensions, format names.
+std::string AsciiLower(std::string text);
+
+// Milliseconds on the steady clock since start: the timings results report.
+double MillisecondsSince(std::chrono::steady_clock::time_point start);
 
 enum class Label : std::uint8_t {
   kInvalid = 0,   // no depth reading

@@ -11,8 +11,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-
 struct Line {
   double slope = 0, intercept = 0, angle_deg = 0;  // column = slope * row + intercept, in bins
   bool found = false;
@@ -32,7 +30,7 @@ Line HoughGroundLine(const std::vector<Cell>& cells, int rows, int cols,
   std::vector<float> acc(static_cast<size_t>(angles) * rhos, 0.f);
   std::vector<double> cosines(angles), sines(angles);
   for (int a = 0; a < angles; ++a) {
-    const double theta = (o.min_angle_deg + a * o.angle_step_deg) * kDegToRad;
+    const double theta = (o.min_angle_deg + a * o.angle_step_deg) * kRadPerDeg;
     cosines[a] = std::cos(theta);
     sines[a] = std::sin(theta);
     // Angle-major, so one angle's votes go to one accumulator row.
@@ -174,7 +172,7 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
   int support = 0;
   const double rms_bins = RefineLine(cells, depth.rows, options, &line, &support);
   // A wall or a single row also has a strongest Hough cell; it is no ground line.
-  const double refined_deg = std::atan(-line.slope) / kDegToRad;
+  const double refined_deg = std::atan(-line.slope) / kRadPerDeg;
   if (refined_deg < options.min_angle_deg - options.angle_step_deg ||
       refined_deg > options.max_angle_deg + options.angle_step_deg) {
     MarkFailed(depth, Status::kNoGroundFound,

@@ -35,12 +35,6 @@ struct LoadContext {
   std::vector<std::string>* warnings = nullptr;
 };
 
-std::string Lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
-
 bool ReadBounded(const fs::path& file, std::size_t max_bytes, std::vector<unsigned char>* out,
                  std::string* err) {
   std::error_code ec;
@@ -787,7 +781,7 @@ class SceneBuilder {
 enum class Format { kGltf, kGlb };
 
 Format FormatOf(const std::string& path) {
-  const std::string extension = Lower(fs::path(path).extension().string());
+  const std::string extension = AsciiLower(fs::path(path).extension().string());
   if (extension == ".gltf") return Format::kGltf;
   if (extension == ".glb") return Format::kGlb;
   throw InputError(path + ": not a .gltf or .glb file");

@@ -16,7 +16,6 @@ namespace floorbench::sim {
 namespace {
 
 using Json = nlohmann::json;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 Eigen::Vector3d Vector(const Json& j, const char* key, const Eigen::Vector3d& fallback,
                        const std::string& source) {
@@ -67,7 +66,7 @@ void RgbCamera::Check() const {
 
 Eigen::Isometry3d RgbCamera::DepthFromRgb() const {
   Eigen::Isometry3d depth_from_rgb = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d r = rotation_deg * kDegToRad;
+  const Eigen::Vector3d r = rotation_deg * kRadPerDeg;
   depth_from_rgb.linear() = (Eigen::AngleAxisd(r.z(), Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(r.y(), Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(r.x(), Eigen::Vector3d::UnitX()))

@@ -368,7 +368,6 @@ void CheckDistortionFits(const DepthSensorModel& model, const CameraIntrinsics& 
 double KinectDisparityUnits(double z_m) { return (1.0 / z_m - kKinectRawOffset) / kKinectRawSlope; }
 
 double DistortionShiftUnits(double pattern_units, double z_m, double alpha0, double alpha1) {
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (!(z_m > 0)) return kNaN;
   if (pattern_units == 0) return 0.0;
   // y = c exp(alpha1 y): Newton from y = c climbs monotonically to the smaller root.

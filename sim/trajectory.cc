@@ -12,7 +12,6 @@ namespace floorbench::sim {
 namespace {
 
 using Json = nlohmann::json;
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 }  // namespace
 
@@ -56,7 +55,7 @@ std::vector<RobotPose> DriveWaypoints(const std::vector<Eigen::Vector2d>& waypoi
     const double length = (b - a).norm();
     if (length <= 0) continue;
     // Heading: yaw 0 faces +z, positive yaw turns towards +x (rotation about world +y).
-    const double yaw = std::atan2(b.x() - a.x(), b.y() - a.y()) * kRadToDeg;
+    const double yaw = std::atan2(b.x() - a.x(), b.y() - a.y()) * kDegPerRad;
     // Integer steps, so rounding never adds a pose a hair before the segment's end.
     int k = 0;
     for (; carried + k * step < length - 1e-9; ++k) {
@@ -67,7 +66,7 @@ std::vector<RobotPose> DriveWaypoints(const std::vector<Eigen::Vector2d>& waypoi
   }
   const Eigen::Vector2d last = waypoints.back(), before = waypoints[waypoints.size() - 2];
   poses.push_back(
-      {last.x(), last.y(), std::atan2(last.x() - before.x(), last.y() - before.y()) * kRadToDeg});
+      {last.x(), last.y(), std::atan2(last.x() - before.x(), last.y() - before.y()) * kDegPerRad});
   return poses;
 }
 

@@ -14,12 +14,11 @@ namespace floorbench::sim::scenegen {
 namespace {
 
 using Eigen::Vector3d;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 Eigen::Isometry3d Pose(const Vector3d& position, double yaw_deg) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translate(position);
-  pose.rotate(Eigen::AngleAxisd(yaw_deg * kDegToRad, Vector3d::UnitY()));
+  pose.rotate(Eigen::AngleAxisd(yaw_deg * kRadPerDeg, Vector3d::UnitY()));
   return pose;
 }
 

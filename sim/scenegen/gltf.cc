@@ -21,7 +21,6 @@ using scenegen::Part;
 
 constexpr int kArrayBuffer = 34962;
 constexpr int kElementArrayBuffer = 34963;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 double SrgbToLinear(double c) {
   return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
@@ -79,8 +78,8 @@ class GltfWriter {
     light.intensity = spec.intensity;
     light.range = spec.range_m;
     if (spec.type == "spot") {
-      light.spot.innerConeAngle = spec.inner_cone_deg * kDegToRad;
-      light.spot.outerConeAngle = spec.outer_cone_deg * kDegToRad;
+      light.spot.innerConeAngle = spec.inner_cone_deg * kRadPerDeg;
+      light.spot.outerConeAngle = spec.outer_cone_deg * kRadPerDeg;
     }
     model_.lights.push_back(std::move(light));
     tinygltf::Node node;

@@ -1,7 +1,9 @@
 // Procedural textures for generated scenes, drawn with OpenCV from the seed: flat colours with
 // sharp edges (tile grout, speckles, plank joints, print), so a Harris detector finds corners
 // and PNG stays small. Only integer drawing (no anti-aliasing) and our own random numbers, so
-// the pixels do not depend on the platform.
+// the pixels do not depend on the platform. Each random draw is its own statement, because C++
+// leaves the order of a call's arguments to the compiler; the order is GCC's right-to-left one,
+// in which the committed scenes were drawn.
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -30,9 +32,11 @@ cv::Mat3b Tiles(const Eigen::Vector3d& color, int n, Random& rng) {
       const cv::Rect r(tx * tile + grout / 2, ty * tile + grout / 2, tile - grout, tile - grout);
       cv::rectangle(image, r, Shade(color, rng.Uniform(0.88, 1.08)), cv::FILLED, cv::LINE_8);
       for (int k = 0; k < 10; ++k) {
-        const cv::Point c(r.x + 2 + rng.Int(r.width - 4), r.y + 2 + rng.Int(r.height - 4));
-        cv::circle(image, c, 1 + rng.Int(2), Shade(color, rng.Uniform(0.55, 1.3)), cv::FILLED,
-                   cv::LINE_8);
+        const int dy = rng.Int(r.height - 4), dx = rng.Int(r.width - 4);
+        const double tone = rng.Uniform(0.55, 1.3);
+        const int radius = 1 + rng.Int(2);
+        cv::circle(image, cv::Point(r.x + 2 + dx, r.y + 2 + dy), radius, Shade(color, tone),
+                   cv::FILLED, cv::LINE_8);
       }
     }
   }
@@ -81,7 +85,8 @@ cv::Mat3b Wood(const Eigen::Vector3d& color, int n, Random& rng) {
     const int joint = rng.Int(n);
     cv::line(image, {joint, y0}, {joint, y0 + plank - 1}, Shade(color, 0.45), 2, cv::LINE_8);
     if (rng.Int(2) == 0) {
-      const cv::Point c(rng.Int(n), y0 + plank / 4 + rng.Int(plank / 2));
+      const int dy = rng.Int(plank / 2), x = rng.Int(n);
+      const cv::Point c(x, y0 + plank / 4 + dy);
       cv::ellipse(image, c, {4 + rng.Int(5), 2 + rng.Int(3)}, 0, 0, 360, Shade(color, 0.5),
                   cv::FILLED, cv::LINE_8);
     }
@@ -99,12 +104,15 @@ cv::Mat3b Printed(const Eigen::Vector3d& color, int n, Random& rng) {
   auto ink = [&]() { return Shade(inks[rng.Int(4)], 1.0); };
   for (int k = 0; k < 4; ++k) {
     const int w = n / 8 + rng.Int(n / 3), h = n / 10 + rng.Int(n / 4);
-    cv::rectangle(image, cv::Rect(rng.Int(n - w), rng.Int(n - h), w, h), ink(), cv::FILLED,
-                  cv::LINE_8);
+    const cv::Scalar colour = ink();
+    const int y = rng.Int(n - h), x = rng.Int(n - w);
+    cv::rectangle(image, cv::Rect(x, y, w, h), colour, cv::FILLED, cv::LINE_8);
   }
   for (int k = 0; k < 3; ++k) {
-    cv::circle(image, {rng.Int(n), rng.Int(n)}, n / 24 + rng.Int(n / 10), ink(), cv::FILLED,
-               cv::LINE_8);
+    const cv::Scalar colour = ink();
+    const int radius = n / 24 + rng.Int(n / 10);
+    const int x = rng.Int(n), y = rng.Int(n);
+    cv::circle(image, {x, y}, radius, colour, cv::FILLED, cv::LINE_8);
   }
   for (int row = 0; row < 6; ++row) {
     const int y = rng.Int(n - 6);

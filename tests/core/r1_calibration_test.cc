@@ -17,8 +17,6 @@
 namespace floorbench {
 namespace {
 
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-
 CameraIntrinsics Intrinsics() {
   CameraIntrinsics k;
   k.fx = 530.0;

@@ -1,6 +1,8 @@
 # The harnesses as one library (harnesses.h), shared by the fuzzers and the test suite.
 add_library(floorbench_fuzz_harnesses STATIC fuzz_input.cc harnesses.cc seeds.cc)
 target_link_libraries(floorbench_fuzz_harnesses PUBLIC floorbench_cli)
+# The harnesses are named after the readers' types (Trajectory, Rig): not one translation unit.
+set_target_properties(floorbench_fuzz_harnesses PROPERTIES UNITY_BUILD OFF)
 target_compile_definitions(floorbench_fuzz_harnesses PUBLIC
   FLOORBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

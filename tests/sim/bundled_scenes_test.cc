@@ -28,14 +28,7 @@ TEST(BundledScenes, EveryPresetIsBundledAndRegeneratesFromItsSpec) {
     // The committed spec is the tested preset, and the committed scene is that spec at seed 1.
     EXPECT_EQ(nlohmann::json::parse(test::Slurp(spec.string())), SpecToJson(PresetSpec(name)));
     const std::string generated = GenerateGlb(ReadSceneSpec(spec.string()), 1);
-#if defined(__GNUC__) && !defined(__clang__)
     EXPECT_TRUE(generated == test::Slurp(glb.string())) << "run: bash scenes/regenerate.sh";
-#else
-    // The committed bytes are GCC's. The texture painters draw several random numbers as one
-    // call's arguments (sim/scenegen/textures.cc), whose order C++ leaves to the compiler, so
-    // clang's textures differ (the sanitizer builds): here the scene need only be deterministic.
-    EXPECT_TRUE(generated == GenerateGlb(ReadSceneSpec(spec.string()), 1));
-#endif
     const Scene scene = LoadGltfScene(glb.string());
     EXPECT_TRUE(scene.warnings.empty());
     EXPECT_TRUE(scene.labelled);

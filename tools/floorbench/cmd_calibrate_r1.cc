@@ -30,11 +30,6 @@ struct CalibrateR1Args {
   double square_m = 0;
 };
 
-bool SamePath(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  return !a.empty() && !b.empty() && fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
-}
-
 void CheckOutputs(const CalibrateR1Args& args) {
   if (SamePath(args.out, args.image)) throw InputError(args.out + ": --out names the input image");
   if (SamePath(args.overlay, args.image)) {

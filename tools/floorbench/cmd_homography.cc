@@ -42,11 +42,6 @@ struct HomographyArgs {
   bool overlays = false;
 };
 
-bool SamePath(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  return !a.empty() && !b.empty() && fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
-}
-
 // One mode, its flags, and an output that is none of the inputs.
 void CheckArgs(const HomographyArgs& a) {
   const int modes = !a.pair.empty() + !a.video.empty() + !a.dataset.empty();
@@ -218,12 +213,6 @@ cv::Mat NextFrame(cv::VideoCapture* capture, int stride) {
   return frame.clone();  // the capture may reuse its buffer
 }
 
-std::string FrameName(int index) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%06d.png", index);
-  return name;
-}
-
 int RunVideo(const HomographyArgs& a) {
   const Configured c = Configure(a);
   const QuietOpenCv quiet;
@@ -255,7 +244,7 @@ int RunVideo(const HomographyArgs& a) {
     report["second"] = index + stride;
     lines.push_back(report.dump());
     failed += r.mono_status != MonoStatus::kOk;
-    const std::string name = FrameName(index);
+    const std::string name = FrameFileName(index);
     WriteImageAtomic(MaskImage(r, first.size()), folder.Path("masks/" + name));
     if (a.overlays || lines.size() % kOverlayEvery == 1) {
       WriteImageAtomic(MonoOverlay(first, r, k, c.R1()), folder.Path("overlays/" + name));

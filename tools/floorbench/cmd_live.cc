@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/depth_io.h"
 #include "tools/floorbench/commands.h"
 #include "tools/floorbench/detector_flags.h"
 #include "tools/floorbench/live_loop.h"
@@ -36,18 +37,13 @@ void ParseMode(const std::string& mode, hw::SourceOptions* options) {
 
 // Outputs may not overwrite the recording being played or each other.
 void CheckOutputs(const LiveArgs& args) {
-  namespace fs = std::filesystem;
-  auto same = [](const std::string& a, const std::string& b) {
-    std::error_code ec;
-    return !a.empty() && !b.empty() && fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
-  };
   const std::size_t colon = args.source.find(':');
   const std::string input =
       colon == std::string::npos ? args.source : args.source.substr(colon + 1);
   for (const std::string* out : {&args.live.record, &args.live.record_oni, &args.live.labels}) {
-    if (same(*out, input)) throw InputError(*out + ": an output names the input");
+    if (SamePath(*out, input)) throw InputError(*out + ": an output names the input");
   }
-  if (same(args.live.record, args.live.labels)) {
+  if (SamePath(args.live.record, args.live.labels)) {
     throw InputError(args.live.labels + ": --record and --labels name the same folder");
   }
 }

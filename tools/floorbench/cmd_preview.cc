@@ -26,7 +26,7 @@ struct PreviewArgs {
 };
 
 // A caption strip above a panel.
-cv::Mat3b Captioned(const cv::Mat3b& panel, const std::string& text) {
+cv::Mat3b CaptionedPanel(const cv::Mat3b& panel, const std::string& text) {
   constexpr int kStrip = 26;
   cv::Mat3b out(panel.rows + kStrip, panel.cols, cv::Vec3b(32, 32, 32));
   panel.copyTo(out.rowRange(kStrip, out.rows));
@@ -64,11 +64,11 @@ int RunPreview(const PreviewArgs& args) {
   cv::Mat3b panels;
   cv::hconcat(
       std::vector<cv::Mat>{
-          Captioned(rgb, Format("RGB (f %.0f, %.1f cm right)", rig.rgb.intrinsics.fx,
-                                100 * rig.rgb.offset_in_depth_m.x())),
-          Captioned(ColorizeDepth(sensed, 0, far), "depth: " + sensor.name),
-          Captioned(RenderOverlay(exact.depth, exact.labels),
-                    "labels: ground / obstacle / drop-off")},
+          CaptionedPanel(rgb, Format("RGB (f %.0f, %.1f cm right)", rig.rgb.intrinsics.fx,
+                                     100 * rig.rgb.offset_in_depth_m.x())),
+          CaptionedPanel(ColorizeDepth(sensed, 0, far), "depth: " + sensor.name),
+          CaptionedPanel(RenderOverlay(exact.depth, exact.labels),
+                         "labels: ground / obstacle / drop-off")},
       panels);
   WriteImageAtomic(panels, args.out);
   std::printf(

@@ -46,16 +46,12 @@ Configured Configure(const SegmentArgs& args, const DepthImage& first_frame) {
 
 // Refuses outputs that would overwrite the input or each other.
 void CheckDistinctPaths(const SegmentArgs& args) {
-  auto same = [](const std::string& a, const std::string& b) {
-    std::error_code ec;
-    return !a.empty() && !b.empty() &&
-           std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
-  };
-  if (same(args.labels, args.depth)) throw InputError(args.labels + ": --labels names the input");
-  if (same(args.overlay, args.depth)) {
+  if (SamePath(args.labels, args.depth))
+    throw InputError(args.labels + ": --labels names the input");
+  if (SamePath(args.overlay, args.depth)) {
     throw InputError(args.overlay + ": --overlay names the input");
   }
-  if (same(args.overlay, args.labels)) {
+  if (SamePath(args.overlay, args.labels)) {
     throw InputError(args.overlay + ": --overlay and --labels name the same path");
   }
 }

@@ -21,7 +21,6 @@ using detectors::Detection;
 using detectors::Detector;
 using detectors::DetectorInfo;
 using detectors::Options;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The frames of a dataset folder and, where it has them, their ground-truth labels.
 struct Dataset {

@@ -25,13 +25,6 @@ using detectors::Calibration;
 using detectors::Detection;
 using detectors::Detector;
 using detectors::DetectorInfo;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string FrameName(int index, const char* extension) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%06d.%s", index, extension);
-  return name;
-}
 
 Sequence OpenDataset(const std::string& dataset) {
   const fs::path root(dataset);
@@ -129,14 +122,14 @@ PairRow EvaluatePair(const fs::path& root, const Sequence& s, const SequenceFram
                      const MonoScoringOptions& scoring) {
   const SequenceShot& shot = s.shots[static_cast<std::size_t>(a.shot)];
   const CameraIntrinsics& k = shot.rgb_camera->intrinsics;
-  const std::string first = (root / "rgb" / FrameName(a.index, "png")).string();
-  const std::string second = (root / "rgb" / FrameName(b.index, "png")).string();
+  const std::string first = (root / "rgb" / FrameFileName(a.index, "png")).string();
+  const std::string second = (root / "rgb" / FrameFileName(b.index, "png")).string();
   const cv::Mat image1 = ReadPairImage(first), image2 = ReadPairImage(second);
   CheckSize(image1, k, first);
   CheckSize(image2, k, second);
   PairGroundTruth truth;
-  const std::string labels = (root / "rgb_labels" / FrameName(a.index, "png")).string();
-  const std::string depth = (root / "rgb_depth_gt" / FrameName(a.index, "exr")).string();
+  const std::string labels = (root / "rgb_labels" / FrameFileName(a.index, "png")).string();
+  const std::string depth = (root / "rgb_depth_gt" / FrameFileName(a.index, "exr")).string();
   truth.labels = ReadLabels(labels);
   truth.depth = ReadDepth(depth);
   CheckSize(truth.labels, k, labels);

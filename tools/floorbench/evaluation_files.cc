@@ -14,7 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 Json ScoreJson(const LabelScore& s) {
   return {{"accuracy", s.Accuracy()},

@@ -33,15 +33,9 @@ const std::vector<std::string> kRecipes = {"mono_drive", "mono_turns", "mono_vir
 const std::vector<std::string> kSearches = {"2pt", "paper", "unconstrained", "usac"};
 constexpr char kBoardRecipe[] = "mono_checkerboard";
 
-std::string FrameName(int i, const char* extension = "png") {
-  char name[32];
-  std::snprintf(name, sizeof name, "%06d.%s", i, extension);
-  return name;
-}
-
 // R1 as a user makes it: calibrate-r1 on the checkerboard recipe's image, written to OUT/R1.json.
 Json CalibrateFromBoard(const fs::path& board, const fs::path& out) {
-  const std::string image_path = (board / "rgb" / FrameName(0)).string();
+  const std::string image_path = (board / "rgb" / FrameFileName(0)).string();
   const cv::Mat image = ReadImage(image_path);
   const CameraIntrinsics k = ReadIntrinsics((board / "rgb_intrinsics.yaml").string());
   const R1Calibration c = CalibrateR1(image, BoardSpec{}, k);
@@ -80,8 +74,8 @@ int PairToDraw(const PairEvaluationSummary& unconstrained) {
 // Fig. 3: the chosen pair with each search's features (green ground, red not) and mask.
 void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string& r1_path,
                   const std::vector<detectors::Override>& base, const fs::path& out) {
-  const cv::Mat first = ReadColourImage((dataset / "rgb" / FrameName(row.first)).string());
-  const cv::Mat second = ReadColourImage((dataset / "rgb" / FrameName(row.second)).string());
+  const cv::Mat first = ReadColourImage((dataset / "rgb" / FrameFileName(row.first)).string());
+  const cv::Mat second = ReadColourImage((dataset / "rgb" / FrameFileName(row.second)).string());
   const CameraIntrinsics k = ReadIntrinsics((dataset / "rgb_intrinsics.yaml").string());
   const detectors::DetectorInfo& info =
       detectors::FindDetector("homography", detectors::InputKind::kImagePair);
@@ -94,8 +88,8 @@ void DrawOverlays(const fs::path& dataset, const PairRow& row, const std::string
                       : info.calibration->read(r1_path);
   const LevelRotation& level = std::any_cast<const LevelRotation&>(r1.data);
   PairGroundTruth truth;
-  truth.labels = ReadLabels((dataset / "rgb_labels" / FrameName(row.first)).string());
-  truth.depth = ReadDepth((dataset / "rgb_depth_gt" / FrameName(row.first, "exr")).string());
+  truth.labels = ReadLabels((dataset / "rgb_labels" / FrameFileName(row.first)).string());
+  truth.depth = ReadDepth((dataset / "rgb_depth_gt" / FrameFileName(row.first, "exr")).string());
   truth.world_from_camera1 = *sequence.frames.at(row.first).world_from_rgb;
   truth.world_from_camera2 = *sequence.frames.at(row.second).world_from_rgb;
   truth.floor_y = sequence.floor_y;

@@ -85,7 +85,7 @@ DetectorInfo A1Info() {
   return DepthDetector(std::move(info), A1Options{}, A1Method());
 }
 
-const bool kRegistered = Register(A1Info());
+const bool kA1Registered = Register(A1Info());
 
 }  // namespace
 }  // namespace floorbench::detectors

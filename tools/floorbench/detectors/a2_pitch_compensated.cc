@@ -21,7 +21,7 @@ DetectorInfo A2Info() {
   return DepthDetector(std::move(info), PitchCompensatedOptions{}, A2Method());
 }
 
-const bool kRegistered = Register(A2Info());
+const bool kA2Registered = Register(A2Info());
 
 }  // namespace
 }  // namespace floorbench::detectors

@@ -31,7 +31,7 @@ DetectorInfo A3Info() {
   return DepthDetector(std::move(info), RollCompensatedOptions{}, A3Method());
 }
 
-const bool kRegistered = Register(A3Info());
+const bool kA3Registered = Register(A3Info());
 
 }  // namespace
 }  // namespace floorbench::detectors

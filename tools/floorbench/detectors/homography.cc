@@ -14,8 +14,6 @@
 namespace floorbench::detectors {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
 const LevelRotation& R1Of(const Calibration& c) {
   return std::any_cast<const LevelRotation&>(c.data);
 }
@@ -64,8 +62,7 @@ class MonoDetector : public Detector {
                     const CameraIntrinsics& k) const override {
     const auto start = std::chrono::steady_clock::now();
     MonoGroundResult r = DetectGroundMono(first, second, k, R1Of(r1_), options_);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double ms = MillisecondsSince(start);
     return Detection::Of(std::move(r), ms);
   }
   // result.json's fields beside the registry's own (method, options, milliseconds, labels).
@@ -140,7 +137,7 @@ DetectorInfo HomographyInfo() {
   return info;
 }
 
-const bool kRegistered = Register(HomographyInfo());
+const bool kHomographyRegistered = Register(HomographyInfo());
 
 }  // namespace
 

@@ -32,7 +32,7 @@ DepthMethod<PlaneOptions, PlaneDetectionResult> PlaneMethod() {
   return m;
 }
 
-const bool kRegistered =
+const bool kPlaneRegistered =
     Register(DepthDetector({.name = "plane",
                             .title = "inverse-depth plane",
                             .order = 50,

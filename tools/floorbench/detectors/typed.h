@@ -55,8 +55,7 @@ class TypedDetector : public Detector {
   Detection Run(const DepthImage& depth, const CameraIntrinsics& intrinsics) const override {
     const auto start = std::chrono::steady_clock::now();
     R result = method_.detect(depth, intrinsics, options_, calibration_);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double ms = MillisecondsSince(start);
     return Detection::Of(std::move(result), ms);
   }
   Json Model(const Detection& d) const override { return method_.model(Typed(d), calibration_); }

@@ -22,7 +22,7 @@ DepthMethod<VDisparityOptions, VDisparityResult> VDisparityMethod() {
 }
 
 // Up to 40 px: under roll the best band swallows the whole frame, and the grid must reach it.
-const bool kRegistered = Register(DepthDetector(
+const bool kVdisparityRegistered = Register(DepthDetector(
     {.name = "vdisp",
      .title = "V-disparity",
      .order = 40,
