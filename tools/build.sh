@@ -5,9 +5,11 @@
 #   demo      build/, then the main job: the depth paper's experiments on 60-frame versions of the
 #             recipe datasets (render, every detector, scores, figures), about 2 min on 2 cores;
 #             report in paper_report/
-#   test      build/, then every test in it (what CI runs, .ci/run)
-#   sanitize  every test under ASan + UBSan in build-asan/, then each fuzz harness for a few
-#             seconds (tools/sanitize.sh ci; 25 min on 2 cores, beyond CI's 20)
+#   test      build/, then every test in it, then the threaded simulator tests under
+#             ThreadSanitizer (tools/sanitize.sh ci); what CI runs (.ci/run)
+#   sanitize  every test under ASan + UBSan (build-asan/), the threaded tests under TSan
+#             (build-tsan/), each fuzz harness for a few seconds (tools/sanitize.sh all; 35 min
+#             on 2 cores, beyond CI's 20)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
@@ -17,8 +19,12 @@ release() {
 }
 case "${1:-}" in
   demo) release && build/bin/floorbench experiment paper --frames 60 --out paper_report ;;
-  test) release && ctest --test-dir build --output-on-failure -j "$(nproc)" ;;
-  sanitize) bash tools/sanitize.sh ci ;;
+  test)
+    release
+    ctest --test-dir build --output-on-failure -j "$(nproc)"
+    bash tools/sanitize.sh ci
+    ;;
+  sanitize) bash tools/sanitize.sh all ;;
   "") release ;;
   *) echo "usage: tools/build.sh [demo|test|sanitize]" >&2; exit 2 ;;
 esac

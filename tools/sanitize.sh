@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Hostile input and races (docs/architecture.md, "Fuzzing and sanitizers"), with clang:
 #   bash tools/sanitize.sh asan                 the whole test suite under ASan + UBSan (build-asan/)
-#   bash tools/sanitize.sh tsan                 the tests that use threads under TSan (build-tsan/)
+#   bash tools/sanitize.sh tsan [sim]           the tests that use threads under TSan (build-tsan/);
+#                                               sim: all but the CLI's (eval, sweep), whose build
+#                                               needs no CLI (what CI runs)
 #   bash tools/sanitize.sh fuzz [NAME|all] [S]  each libFuzzer harness S seconds (default 60) from
-#                                               its seeds (build-fuzz/); tools/fuzz.sh is this
-#   bash tools/sanitize.sh ci                   asan, then every harness for 4 s (tools/build.sh
-#                                               sanitize; 25 min on 2 cores, beyond CI's 20)
+#                                               its seeds (build-asan/); tools/fuzz.sh is this
+#   bash tools/sanitize.sh ci                   tsan sim (tools/build.sh test runs it after the suite)
+#   bash tools/sanitize.sh all                  asan, tsan, then every harness for 4 s (tools/build.sh
+#                                               sanitize; 35 min on 2 cores, beyond CI's 20)
 # Exit 1 on a failed test, a sanitizer report, or a fuzzer's crash, leak or timeout (with the
 # reproducer's path and how to replay it); 2 on a bad command line.
 set -euo pipefail
@@ -21,44 +24,46 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 export TSAN_OPTIONS="suppressions=$root/tests/sanitizers/tsan.supp:halt_on_error=1:second_deadlock_stack=1"
 
-# build-asan/: every library, test, benchmark and the harness binary with ASan + UBSan, at -O0
-# (half the compile time of -O1) but for the hot loops of core and sim (floorbench_hot_code).
+# build-asan/: every library, test and the harness binary with ASan + UBSan and libFuzzer's
+# coverage, at -O1 with line tables (reports with file:line); the fuzzers run from the same tree.
+# FLOORBENCH_ASAN_BUILD=DIR uses another folder for it.
+asan=${FLOORBENCH_ASAN_BUILD:-build-asan}
+configure_asan() {
+  CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=Sanitize \
+    -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DFLOORBENCH_SANITIZE=ON \
+    -DFLOORBENCH_FUZZ=ON -DFLOORBENCH_FUZZ_COVERAGE=ON -DFLOORBENCH_NATIVE=OFF \
+    -DFLOORBENCH_BUILD_TESTS=ON -DFLOORBENCH_BUILD_BENCHMARKS=OFF >/dev/null
+}
 run_asan() {
-  CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Sanitize \
-    -DCMAKE_CXX_FLAGS_SANITIZE="-O0" -DFLOORBENCH_SANITIZE=ON -DFLOORBENCH_FUZZ=ON \
-    -DFLOORBENCH_FUZZ_COVERAGE=OFF -DFLOORBENCH_NATIVE=OFF -DFLOORBENCH_BUILD_TESTS=ON \
-    -DFLOORBENCH_BUILD_BENCHMARKS=ON >/dev/null
-  cmake --build build-asan -j"$jobs"
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 900
+  configure_asan
+  cmake --build "$asan" -j"$jobs"
+  ctest --test-dir "$asan" --output-on-failure -j"$jobs" --timeout 900
 }
 
 # The tests whose code runs threads: TBB tiles of the ray caster and RGB camera, the parallel
 # evaluation and sweep loops with their progress bar, the OpenNI2 device's frame thread.
 tsan_tests=(sim/raycaster sim/rgb sim/dataset tools/eval_cli tools/sweep_cli hw/openni2)
 run_tsan() {
+  local tests=("${tsan_tests[@]}") targets=(floorbench_openni2_driver)
+  if [ "${1:-}" = sim ]; then
+    tests=(sim/raycaster sim/rgb sim/dataset hw/openni2)
+  else
+    targets+=(floorbench)
+  fi
   CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Sanitize \
     -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DFLOORBENCH_TSAN=ON -DFLOORBENCH_NATIVE=OFF \
     -DFLOORBENCH_BUILD_BENCHMARKS=OFF >/dev/null
-  local targets=(floorbench floorbench_openni2_driver)
-  for t in "${tsan_tests[@]}"; do targets+=("test_${t//\//_}"); done
+  for t in "${tests[@]}"; do targets+=("test_${t//\//_}"); done
   cmake --build build-tsan -j"$jobs" --target "${targets[@]}"
   local regex
-  regex="^($(IFS='|'; echo "${tsan_tests[*]}"))\$"
+  regex="^($(IFS='|'; echo "${tests[*]}"))\$"
   ctest --test-dir build-tsan --output-on-failure -j"$jobs" --timeout 900 -R "$regex"
 }
 
 # Each harness's corpus starts from its seeds (tests/fuzz/seeds.cc) and the kept regressions.
-# build-fuzz/: the harness binary with libFuzzer's coverage everywhere, -O1 and line tables
-# (twice as fast to run as -O0, and reports with file:line). FLOORBENCH_FUZZ_BUILD=build-asan
-# runs build-asan's instead (the smoke run of ci: no coverage, no second build).
 run_fuzz() {
-  local target=${1:-all} seconds=${2:-60} build=${FLOORBENCH_FUZZ_BUILD:-build-fuzz}
-  if [ "$build" = build-fuzz ]; then
-    CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Sanitize \
-      -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DFLOORBENCH_SANITIZE=ON \
-      -DFLOORBENCH_FUZZ=ON -DFLOORBENCH_NATIVE=OFF -DFLOORBENCH_BUILD_TESTS=OFF \
-      -DFLOORBENCH_BUILD_BENCHMARKS=OFF >/dev/null
-  fi
+  local target=${1:-all} seconds=${2:-60} build=$asan
+  configure_asan
   cmake --build "$build" -j"$jobs" --target fuzzers
   local names=()
   for f in "$build"/bin/fuzz_*; do [ -L "$f" ] && names+=("${f##*/fuzz_}"); done
@@ -106,8 +111,9 @@ run_fuzz() {
 
 case "${1:-}" in
   asan) run_asan ;;
-  tsan) run_tsan ;;
+  tsan) run_tsan "${2:-}" ;;
   fuzz) shift; run_fuzz "$@" ;;
-  ci) run_asan && FLOORBENCH_FUZZ_BUILD=build-asan run_fuzz all "${FLOORBENCH_CI_FUZZ_SECONDS:-4}" ;;
-  *) sed -n 2,9p "$0" >&2; exit 2 ;;
+  ci) run_tsan sim ;;
+  all) run_asan && run_tsan && run_fuzz all "${FLOORBENCH_FUZZ_SECONDS:-4}" ;;
+  *) sed -n 2,13p "$0" >&2; exit 2 ;;
 esac

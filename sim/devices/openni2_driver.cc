@@ -286,7 +286,7 @@ class SimDriver : public oni::driver::DriverBase {
   // Parses and loads the URI's content once; `to_stderr` for the one no client call asked for.
   OniStatus TryDevice(const std::string& u, bool to_stderr) {
     if (u.rfind(floorbench::sim::kSimUriPrefix, 0) != 0) return ONI_STATUS_ERROR;  // not ours
-    std::lock_guard<std::mutex> lock(mu_);
+    std::unique_lock<std::mutex> lock(mu_);
     if (entries_.count(u) > 0) return ONI_STATUS_OK;
     try {
       if (u.size() >= ONI_MAX_STR) throw floorbench::InputError("URI longer than 255 characters");
@@ -303,6 +303,9 @@ class SimDriver : public oni::driver::DriverBase {
       info.usbProductId = 0x02ae;
       const OniDeviceInfo* announced = &entry->info;
       entries_[u] = std::move(entry);
+      // OpenNI2 takes its own lock in the callback and holds it around tryDevice: announcing
+      // under mu_ would take the two locks in both orders (TSan's lock-order inversion).
+      lock.unlock();
       deviceConnected(announced);
       return ONI_STATUS_OK;
     } catch (const std::exception& e) {
