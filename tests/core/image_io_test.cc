@@ -2,32 +2,23 @@
 #include "core/image_io.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "core/types.h"
+#include "tests/testing/temp_dir_test.h"
 
 namespace floorbench {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ImageIoTest : public ::testing::Test {
+class ImageIoTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("image_io_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Bytes(const std::string& name) const {
     std::ifstream in(Path(name), std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-  void Write(const std::string& name, const std::string& bytes) const {
-    std::ofstream(Path(name), std::ios::binary) << bytes;
   }
   std::string Error(const std::string& name) const {
     try {
@@ -37,7 +28,6 @@ class ImageIoTest : public ::testing::Test {
     }
     return "";
   }
-  fs::path dir_;
 };
 
 void Put32(std::string* b, std::size_t at, std::uint32_t v, bool big) {
@@ -63,11 +53,11 @@ TEST_F(ImageIoTest, RefusesHeadersAskingForTooManyPixelsBeforeDecoding) {
   ASSERT_TRUE(cv::imwrite(Path("d.png"), cv::Mat1w(48, 64, std::uint16_t{1})));
   std::string png = Bytes("d.png");
   Put32(&png, 16, 100000, true);  // width; IHDR's CRC is left wrong: the size check comes first
-  Write("wide.png", png);
+  WriteText("wide.png", png);
   EXPECT_NE(Error("wide.png").find("wide.png: 100000x48 pixels is beyond the limit of 16384"),
             std::string::npos);
   Put32(&png, 16, 10000, true), Put32(&png, 20, 10000, true);  // each side fits, the area not
-  Write("big.png", png);
+  WriteText("big.png", png);
   EXPECT_NE(Error("big.png").find("10000x10000 pixels is beyond"), std::string::npos);
 
   ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
@@ -77,7 +67,7 @@ TEST_F(ImageIoTest, RefusesHeadersAskingForTooManyPixelsBeforeDecoding) {
   const std::size_t window = exr.find(std::string("dataWindow\0box2i\0", 17));
   ASSERT_NE(window, std::string::npos);
   Put32(&exr, window + 17 + 4 + 12, 1 << 20, false);  // yMax
-  Write("tall.exr", exr);
+  WriteText("tall.exr", exr);
   EXPECT_NE(Error("tall.exr").find("40x1048577 pixels is beyond"), std::string::npos);
 
   ASSERT_TRUE(cv::imwrite(Path("c.jpg"), cv::Mat3b(20, 24, cv::Vec3b(1, 2, 3))));
@@ -85,24 +75,24 @@ TEST_F(ImageIoTest, RefusesHeadersAskingForTooManyPixelsBeforeDecoding) {
   const std::size_t sof = jpg.find("\xFF\xC0");
   ASSERT_NE(sof, std::string::npos);
   jpg[sof + 5] = char(0xFF), jpg[sof + 6] = char(0xFF);  // height 65535
-  Write("tall.jpg", jpg);
+  WriteText("tall.jpg", jpg);
   EXPECT_NE(Error("tall.jpg").find("24x65535 pixels is beyond"), std::string::npos);
 }
 
 TEST_F(ImageIoTest, RefusesWrongSignaturesFormatsAndMissingFiles) {
-  Write("dicom.png", std::string(128, '\0') + "DICM");
+  WriteText("dicom.png", std::string(128, '\0') + "DICM");
   EXPECT_NE(Error("dicom.png").find("dicom.png: not a PNG file"), std::string::npos);
-  Write("text.jpg", "hello");
+  WriteText("text.jpg", "hello");
   EXPECT_NE(Error("text.jpg").find("not a JPEG file"), std::string::npos);
-  Write("short.exr", "\x76\x2f\x31\x01");
+  WriteText("short.exr", "\x76\x2f\x31\x01");
   EXPECT_NE(Error("short.exr").find("short.exr: corrupt OpenEXR header"), std::string::npos);
-  Write("frame.bmp", "BM");
+  WriteText("frame.bmp", "BM");
   EXPECT_NE(Error("frame.bmp").find("unsupported image format"), std::string::npos);
   EXPECT_NE(Error("none.png").find("none.png: file not found"), std::string::npos);
   fs::create_directories(Path("folder.png"));
   EXPECT_NE(Error("folder.png").find("not a regular file"), std::string::npos);
   ASSERT_TRUE(cv::imwrite(Path("d.png"), cv::Mat1w(48, 64, std::uint16_t{1})));
-  Write("cut.png", Bytes("d.png").substr(0, 60));
+  WriteText("cut.png", Bytes("d.png").substr(0, 60));
   EXPECT_NE(Error("cut.png").find("cut.png: cannot be decoded as an image"), std::string::npos);
 }
 
