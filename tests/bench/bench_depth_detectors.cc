@@ -9,17 +9,15 @@
 #include "core/plane_detector.h"
 #include "core/roll_compensated.h"
 #include "core/vdisparity.h"
+#include "tests/bench/bench_common.h"
 
 namespace floorbench {
 namespace {
 
 const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 
-// This machine shares its cores: the minimum over repetitions is the figure that repeats.
 void Configure(benchmark::internal::Benchmark* b) {
-  b->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);
-  b->ComputeStatistics(
-      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+  bench::Repeated(b, benchmark::kMillisecond, 7);
 }
 
 DepthImage Frame(double roll_deg) {

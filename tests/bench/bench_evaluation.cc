@@ -5,6 +5,7 @@
 #include <random>
 
 #include "core/evaluation.h"
+#include "tests/bench/bench_common.h"
 
 namespace floorbench {
 namespace {
@@ -25,7 +26,7 @@ void BM_ScoreLabels(benchmark::State& state) {
   state.counters["Mpx/s"] =
       benchmark::Counter(640.0 * 480 / 1e6, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_ScoreLabels)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScoreLabels)->Apply(bench::Configure);
 
 // eval's one pass: the scores of state.range(0) bands from residuals of a detector's scale
 // (normal, 5 cm), against running the detector and ScoreLabels at each band.
@@ -42,7 +43,7 @@ void BM_ScoreBandSweep(benchmark::State& state) {
   for (int i = 0; i < state.range(0); ++i) grid.push_back(0.005 * (i + 1));
   for (auto _ : state) benchmark::DoNotOptimize(ScoreBandSweep(residual, depth, truth, grid));
 }
-BENCHMARK(BM_ScoreBandSweep)->Arg(1)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScoreBandSweep)->Arg(1)->Arg(10)->Arg(40)->Apply(bench::Configure);
 
 void BM_SummarizeRoc(benchmark::State& state) {
   std::vector<ThresholdScore> scores(30);
@@ -54,7 +55,9 @@ void BM_SummarizeRoc(benchmark::State& state) {
   }
   for (auto _ : state) benchmark::DoNotOptimize(SummarizeRoc(scores));
 }
-BENCHMARK(BM_SummarizeRoc)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SummarizeRoc)->Apply([](benchmark::internal::Benchmark* b) {
+  bench::Repeated(b, benchmark::kMicrosecond, 5);
+});
 
 }  // namespace
 }  // namespace floorbench

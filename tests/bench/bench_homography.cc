@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/mono_detector.h"
+#include "tests/bench/bench_common.h"
 
 namespace floorbench {
 namespace {
@@ -21,12 +22,6 @@ const CameraIntrinsics kK = [] {
   k.fx = k.fy = 525;
   return k;
 }();
-
-void Configure(benchmark::internal::Benchmark* b) {
-  b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
-  b->ComputeStatistics(
-      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
-}
 
 Eigen::Isometry3d Pose(double x, double z, double yaw_deg) {
   CameraPose pose = CameraPose::FromRig(kHeight, kPitch, 0);
@@ -188,21 +183,21 @@ constexpr int kTwoPoint = static_cast<int>(HomographyMethod::kTwoPoint);
 constexpr int kUnconstrained = static_cast<int>(HomographyMethod::kUnconstrained);
 constexpr int kUsac = static_cast<int>(HomographyMethod::kUsac);
 
-BENCHMARK(BM_Corners)->Apply(Configure);
-BENCHMARK(BM_CornersAndTracks)->Arg(0)->Arg(1)->Apply(Configure);
+BENCHMARK(BM_Corners)->Apply(bench::Configure);
+BENCHMARK(BM_CornersAndTracks)->Arg(0)->Arg(1)->Apply(bench::Configure);
 BENCHMARK(BM_Search)
     ->Arg(kTwoPoint)
     ->Arg(kPaper)
     ->Arg(kUnconstrained)
     ->Arg(kUsac)
-    ->Apply(Configure);
-BENCHMARK(BM_Mask)->Apply(Configure);
+    ->Apply(bench::Configure);
+BENCHMARK(BM_Mask)->Apply(bench::Configure);
 BENCHMARK(BM_Pipeline)
     ->ArgsProduct({{kTwoPoint, kPaper, kUnconstrained, kUsac}, {0, 1}})
-    ->Apply(Configure);
+    ->Apply(bench::Configure);
 BENCHMARK(BM_SearchAtOutliers)
     ->ArgsProduct({{kTwoPoint, kPaper, kUnconstrained, kUsac}, {30, 60}})
-    ->Apply(Configure);
+    ->Apply(bench::Configure);
 
 }  // namespace
 }  // namespace floorbench

@@ -15,18 +15,13 @@
 #include "core/depth_io.h"
 #include "core/kinect_raw.h"
 #include "hw/recorder.h"
+#include "tests/bench/bench_common.h"
 
 namespace floorbench::hw {
 namespace {
 
 namespace fs = std::filesystem;
 const CameraIntrinsics kK = KinectV1DepthIntrinsics();
-
-void Configure(benchmark::internal::Benchmark* b) {
-  b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
-  b->ComputeStatistics(
-      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
-}
 
 Frame TestFrame() {
   CameraPose pose;
@@ -62,7 +57,7 @@ void BM_KinectRawToMillimetres(benchmark::State& state) {
   const cv::Mat1w raw = MillimetresToKinectRaw(TestFrame().depth_mm);
   for (auto _ : state) benchmark::DoNotOptimize(KinectRawToMillimetres(raw).data);
 }
-BENCHMARK(BM_KinectRawToMillimetres)->Apply(Configure);
+BENCHMARK(BM_KinectRawToMillimetres)->Apply(bench::Configure);
 
 void BM_RecordFrame(benchmark::State& state) {
   Frame frame = TestFrame();
@@ -76,7 +71,7 @@ void BM_RecordFrame(benchmark::State& state) {
   fs::remove_all(dir);
   state.SetLabel(state.range(0) ? "depth + colour" : "depth");
 }
-BENCHMARK(BM_RecordFrame)->Arg(0)->Arg(1)->Apply(Configure);
+BENCHMARK(BM_RecordFrame)->Arg(0)->Arg(1)->Apply(bench::Configure);
 
 // A recording of 30 frames read over and over, alone and segmented by A2.
 void BM_PlayFrame(benchmark::State& state) {
@@ -106,7 +101,7 @@ void BM_PlayFrame(benchmark::State& state) {
   fs::remove_all(dir);
   state.SetLabel(state.range(0) ? "read + A2" : "read");
 }
-BENCHMARK(BM_PlayFrame)->Arg(0)->Arg(1)->Apply(Configure);
+BENCHMARK(BM_PlayFrame)->Arg(0)->Arg(1)->Apply(bench::Configure);
 
 }  // namespace
 }  // namespace floorbench::hw

@@ -10,6 +10,7 @@
 #include "sim/raycaster.h"
 #include "sim/rgb_camera.h"
 #include "sim/shading.h"
+#include "tests/bench/bench_common.h"
 #include "tests/testing/meshes.h"
 
 namespace floorbench::sim {
@@ -76,7 +77,7 @@ void BM_CastDepthLabelsShadows(benchmark::State& state) {
   state.counters["rays/s"] =
       benchmark::Counter(2.0 * k.width * k.height, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_CastDepthLabelsShadows)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CastDepthLabelsShadows)->Apply(bench::Configure)->UseRealTime();
 
 CameraPose BenchPose() {
   CameraPose pose;
@@ -98,7 +99,7 @@ void BM_ShadeRgb(benchmark::State& state) {
   state.counters["rays/s"] = benchmark::Counter((1.0 + lights.size()) * k.width * k.height,
                                                 benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_ShadeRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShadeRgb)->Apply(bench::Configure)->UseRealTime();
 
 // A whole RGB frame as `render` makes it: the default 2 x 2 supersampling, exposure, noise.
 void BM_RgbFrame(benchmark::State& state) {
@@ -114,7 +115,7 @@ void BM_RgbFrame(benchmark::State& state) {
   state.counters["supersample"] = camera.supersample;
   state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_RgbFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RgbFrame)->Apply(bench::Configure)->UseRealTime();
 
 }  // namespace
 }  // namespace floorbench::sim

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/analytic_scene.h"
+#include "tests/bench/bench_common.h"
 #include "tools/floorbench/detectors/overrides.h"
 
 namespace floorbench::detectors {
@@ -15,9 +16,7 @@ namespace {
 const CameraIntrinsics kK = KinectV1DepthIntrinsics();
 
 void Configure(benchmark::internal::Benchmark* b, benchmark::TimeUnit unit) {
-  b->Unit(unit)->Repetitions(7)->ReportAggregatesOnly(true);
-  b->ComputeStatistics(
-      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+  bench::Repeated(b, unit, 7);
 }
 
 AnalyticFrame Frame(double roll_deg, bool floor_only = false) {
