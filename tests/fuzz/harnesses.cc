@@ -40,6 +40,17 @@ bool OneFile(Bytes data, std::size_t size, const char* const (&names)[N],
   return ReadsOrRefuses([&] { read(path); });
 }
 
+// The input as the file `name`, or as a folder whose first part is `name` (fuzz_input.h).
+bool AsFile(Bytes data, std::size_t size, const char* name, void (*read)(const std::string& path)) {
+  const std::string path = WriteInput(data, size, name);
+  return ReadsOrRefuses([&] { read(path); });
+}
+bool AsFolder(Bytes data, std::size_t size, const char* name,
+              void (*read)(const std::string& folder)) {
+  const std::string folder = WriteFolder(data, size, name);
+  return ReadsOrRefuses([&] { read(folder); });
+}
+
 // Depth frames as segment, calibrate and eval load them, with a sizeless --intrinsics file (so
 // that small frames, which fuzz fast, are read whole).
 bool DepthFrame(Bytes data, std::size_t size) {
@@ -57,44 +68,40 @@ bool Intrinsics(Bytes data, std::size_t size) {
 }
 
 bool Glb(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "scene.glb");
-  return ReadsOrRefuses([&] { sim::LoadGltfScene(path); });
+  return AsFile(data, size, "scene.glb", [](const std::string& path) { sim::LoadGltfScene(path); });
 }
 
 bool Gltf(Bytes data, std::size_t size) {
-  const std::string folder = WriteFolder(data, size, "scene.gltf");
-  return ReadsOrRefuses([&] { sim::LoadGltfScene(folder + "/scene.gltf"); });
+  return AsFolder(data, size, "scene.gltf",
+                  [](const std::string& folder) { sim::LoadGltfScene(folder + "/scene.gltf"); });
 }
 
 bool SceneSpec(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "room.json");
-  return ReadsOrRefuses([&] { sim::GenerateScene(sim::ReadSceneSpec(path), 1); });
+  return AsFile(data, size, "room.json",
+                [](const std::string& path) { sim::GenerateScene(sim::ReadSceneSpec(path), 1); });
 }
 
 bool Recipe(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "recipe.json");
-  return ReadsOrRefuses([&] { sim::ReadRecipe(path); });
+  return AsFile(data, size, "recipe.json", [](const std::string& path) { sim::ReadRecipe(path); });
 }
 
 bool Rig(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "rig.json");
-  return ReadsOrRefuses([&] { sim::ReadRig(path); });
+  return AsFile(data, size, "rig.json", [](const std::string& path) { sim::ReadRig(path); });
 }
 
 bool Trajectory(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "trajectory.json");
-  return ReadsOrRefuses([&] { sim::ReadTrajectory(path); });
+  return AsFile(data, size, "trajectory.json",
+                [](const std::string& path) { sim::ReadTrajectory(path); });
 }
 
 // A sensor model and the distortion pattern it may name (a second part, pattern.png or .exr).
 bool SensorModel(Bytes data, std::size_t size) {
-  const std::string folder = WriteFolder(data, size, "sensor.json");
-  return ReadsOrRefuses([&] { sim::ReadSensorModel(folder + "/sensor.json"); });
+  return AsFolder(data, size, "sensor.json",
+                  [](const std::string& folder) { sim::ReadSensorModel(folder + "/sensor.json"); });
 }
 
 bool SweepSpec(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "sweep.json");
-  return ReadsOrRefuses([&] {
+  return AsFile(data, size, "sweep.json", [](const std::string& path) {
     const cli::SweepGrid grid(cli::ReadSweepSpecFile(path), path);
     grid.CheckInputs(std::string(FLOORBENCH_SOURCE_DIR) + "/scenes");
   });
@@ -106,13 +113,11 @@ bool ReferenceCurve(Bytes data, std::size_t size) {
 }
 
 bool R1(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "r1.json");
-  return ReadsOrRefuses([&] { ReadR1(path); });
+  return AsFile(data, size, "r1.json", [](const std::string& path) { ReadR1(path); });
 }
 
 bool SequenceJson(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "sequence.json");
-  return ReadsOrRefuses([&] {
+  return AsFile(data, size, "sequence.json", [](const std::string& path) {
     const Sequence sequence = ReadSequence(path);
     SequenceColourCamera(sequence, std::filesystem::path(path).parent_path().string());
   });
@@ -120,8 +125,7 @@ bool SequenceJson(Bytes data, std::size_t size) {
 
 // A report's options (--options), applied to the report's method as segment would.
 bool OptionsFile(Bytes data, std::size_t size) {
-  const std::string path = WriteInput(data, size, "report.json");
-  return ReadsOrRefuses([&] {
+  return AsFile(data, size, "report.json", [](const std::string& path) {
     const std::vector<detectors::Override> overrides = cli::OptionsFileOverrides(path);
     const nlohmann::json report = sim::ReadJsonFile(path);
     const std::string method = report.value("method", nlohmann::json("a2")).is_string()
@@ -134,8 +138,7 @@ bool OptionsFile(Bytes data, std::size_t size) {
 // A TUM RGB-D folder (depth.txt, rgb.txt and their frames), as segment, eval and homography list
 // and pair it, and every listed depth frame read at TUM's scale.
 bool TumFolder(Bytes data, std::size_t size) {
-  const std::string folder = WriteFolder(data, size, "depth.txt");
-  return ReadsOrRefuses([&] {
+  return AsFolder(data, size, "depth.txt", [](const std::string& folder) {
     DepthReadOptions options;
     options.depth_scale = IsTumFolder(folder) ? 5000.0 : 1000.0;
     for (const std::string& frame : ListDepthFrames(folder)) ReadDepth(frame, options);
@@ -145,8 +148,7 @@ bool TumFolder(Bytes data, std::size_t size) {
 
 // A dataset or recording folder served as a source (live --source dataset:, play): every frame.
 bool FolderSource(Bytes data, std::size_t size) {
-  const std::string folder = WriteFolder(data, size, "recording.json");
-  return ReadsOrRefuses([&] {
+  return AsFolder(data, size, "recording.json", [](const std::string& folder) {
     const std::unique_ptr<hw::DepthSource> source = hw::OpenFolder(folder, {});
     hw::Frame frame;
     std::string message;
@@ -156,8 +158,8 @@ bool FolderSource(Bytes data, std::size_t size) {
 }
 
 bool FakenectDump(Bytes data, std::size_t size) {
-  const std::string folder = WriteFolder(data, size, "INDEX.txt");
-  return ReadsOrRefuses([&] { hw::CheckFakenectDump(folder); });
+  return AsFolder(data, size, "INDEX.txt",
+                  [](const std::string& folder) { hw::CheckFakenectDump(folder); });
 }
 
 // The simulated OpenNI2 device's URI options (what follows floorbench-sim:).
