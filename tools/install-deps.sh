@@ -11,7 +11,7 @@ packages=(
   libembree-dev libtinygltf-dev libstb-dev libopenexr-dev libtbb-dev
   libopenni2-dev libfreenect-dev libsqlite3-dev
   python3-matplotlib
-  clang libclang-rt-14-dev  # tools/fuzz.sh: libFuzzer with ASan and UBSan
+  clang libclang-rt-14-dev  # tools/sanitize.sh (CI too): libFuzzer, ASan, UBSan, TSan
   slurm-wlm munge iproute2  # the one-node Slurm cluster of tests/tools/sweep_slurm_test.cc
 )
 
