@@ -317,19 +317,30 @@ void CheckTextFile(const std::string& path) {
   }
 }
 
-// OpenCV 4.6's XML reader dereferences null on a malformed "<?xml ...?>" declaration (tests/fuzz),
-// so an XML file's declaration is checked here first.
-void CheckXmlDeclaration(const std::string& path) {
+// OpenCV 4.6's readers fail on headers they should refuse (tests/fuzz/regressions): the XML
+// reader dereferences null on a malformed "<?xml ...?>" declaration, the first or a later one,
+// and the YAML reader never returns from a malformed "%YAML" directive. Both are checked first.
+void CheckStorageDirectives(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  std::string head(512, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  const std::size_t start = head.find_first_not_of(" \t\r\n");
-  if (start == std::string::npos || head.compare(start, 5, "<?xml") != 0) return;
-  static const std::regex kDeclaration(
-      R"(^\s*<\?xml(\s+[A-Za-z_:][-A-Za-z0-9_:.]*\s*=\s*("[^"<>]*"|'[^'<>]*'))+\s*\?>)");
-  if (!std::regex_search(head, kDeclaration)) {
-    throw InputError(path + ": not valid XML (a malformed <?xml ...?> declaration)");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t start = text.find_first_not_of(" \t\r\n");
+  if (start == std::string::npos) return;
+  constexpr auto kHere = std::regex_constants::match_continuous;
+  if (text.compare(start, 5, "<?xml") == 0) {
+    static const std::regex kDeclaration(
+        R"(<\?xml(\s+[A-Za-z_:][-A-Za-z0-9_:.]*\s*=\s*("[^"<>]*"|'[^'<>]*'))+\s*\?>)");
+    for (std::size_t at = start; at != std::string::npos; at = text.find("<?", at + 2)) {
+      if (!std::regex_search(text.begin() + static_cast<std::ptrdiff_t>(at), text.end(),
+                             kDeclaration, kHere)) {
+        throw InputError(path + ": not valid XML (a malformed <?xml ...?> declaration)");
+      }
+    }
+  } else if (text.compare(start, 5, "%YAML") == 0) {
+    static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t]*(\r?\n|$))");
+    if (!std::regex_search(text.begin() + static_cast<std::ptrdiff_t>(start), text.end(),
+                           kDirective, kHere)) {
+      throw InputError(path + ": not valid YAML (a malformed %YAML directive)");
+    }
   }
 }
 
@@ -349,7 +360,7 @@ void CheckTopLevelIsMap(const cv::FileStorage& fs, const std::string& path) {
 
 cv::FileStorage OpenStorageFile(const std::string& path, const std::string& what) {
   CheckTextFile(path);
-  CheckXmlDeclaration(path);
+  CheckStorageDirectives(path);
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path + ": cannot be parsed");

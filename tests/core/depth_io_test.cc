@@ -397,7 +397,9 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
   };
   const std::string declaration = write("bad.xml", "<?xml versi=");
   const std::string nul = write("nul.yaml", std::string("fx: 1\0\0", 7));
-  for (const std::string& path : {declaration, nul}) {
+  const std::string second = write("second.yaml", "<?xml n=\"10\"?><?xml v\t\t=\t\t");
+  const std::string directive = write("hang.yaml", "%YAML:1.\".\n a:230\nb: 1\n");
+  for (const std::string& path : {declaration, nul, second, directive}) {
     try {
       ReadIntrinsics(path);
       ADD_FAILURE() << path << " was read";
@@ -412,6 +414,10 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
                                  "</fy><cx>319.5</cx><cy>239.5</cy><width>640</width><height>480"
                                  "</height>\n</opencv_storage>\n");
   EXPECT_DOUBLE_EQ(ReadIntrinsics(good).fx, 570.0);
+  const std::string yaml = write("good.yaml",
+                                 "%YAML:1.0\n---\nfx: 570.\nfy: 570.\ncx: 319.5\ncy: 239.5\n"
+                                 "width: 640\nheight: 480\n");
+  EXPECT_DOUBLE_EQ(ReadIntrinsics(yaml).cy, 239.5);
 }
 
 }  // namespace
