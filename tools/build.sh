@@ -6,8 +6,7 @@
 #             recipe datasets (render, every detector, scores, figures), about 2 min on 2 cores;
 #             report in paper_report/
 #   test      build/, then every test in it, then the threaded tests that need no CLI under
-#             ThreadSanitizer and each fuzz harness for 2 s (tools/sanitize.sh ci); what CI runs
-#             (.ci/run), about 17 min on 2 cores
+#             ThreadSanitizer (tools/sanitize.sh ci); what CI runs (.ci/run), 11 min on 2 cores
 #   sanitize  every test under ASan + UBSan (build-asan/), the threaded tests under TSan
 #             (build-tsan/), each fuzz harness for a few seconds (tools/sanitize.sh all; 35 min
 #             on 2 cores, beyond CI's 20)

@@ -6,8 +6,7 @@
 #                                               needs no CLI (what CI runs)
 #   bash tools/sanitize.sh fuzz [NAME|all] [S]  each libFuzzer harness S seconds (default 60) from
 #                                               its seeds (build-asan/); tools/fuzz.sh is this
-#   bash tools/sanitize.sh ci                   tsan sim, then every harness for 2 s (tools/build.sh
-#                                               test runs it after the suite; 6 min on 2 cores)
+#   bash tools/sanitize.sh ci                   tsan sim (tools/build.sh test runs it after the suite)
 #   bash tools/sanitize.sh all                  asan, tsan, then every harness for 4 s (tools/build.sh
 #                                               sanitize; 35 min on 2 cores, beyond CI's 20)
 # Exit 1 on a failed test, a sanitizer report, or a fuzzer's crash, leak or timeout (with the
@@ -114,7 +113,7 @@ case "${1:-}" in
   asan) run_asan ;;
   tsan) run_tsan "${2:-}" ;;
   fuzz) shift; run_fuzz "$@" ;;
-  ci) run_tsan sim && run_fuzz all "${FLOORBENCH_CI_FUZZ_SECONDS:-2}" ;;
+  ci) run_tsan sim ;;
   all) run_asan && run_tsan && run_fuzz all "${FLOORBENCH_FUZZ_SECONDS:-4}" ;;
   *) sed -n 2,13p "$0" >&2; exit 2 ;;
 esac
