@@ -1,6 +1,6 @@
 floorbench_add_library(floorbench_core
   SOURCES
-    analytic_scene.cc camera.cc curve.cc curve_detectors.cc depth_io.cc image_io.cc evaluation.cc metrics.cc
+    analytic_scene.cc camera.cc curve.cc curve_detectors.cc depth_io.cc image_io.cc storage_file.cc evaluation.cc metrics.cc
     ground_spread.cc overlay.cc plane_detector.cc roll_compensated.cc segmentation.cc sequence.cc threshold.cc
     types.cc vdisparity.cc
     ground_homography.cc ground_mask.cc homography_search.cc mono_detector.cc mono_evaluation.cc

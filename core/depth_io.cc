@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
-#include <regex>
 #include <sstream>
 
 #include "core/image_io.h"
@@ -290,99 +289,6 @@ std::vector<std::string> ListDepthFrames(const std::string& folder) {
   }
   std::sort(frames.begin(), frames.end());
   return frames;
-}
-
-namespace {
-
-// FileStorage's parse errors carry "PATH(LINE): PROBLEM" in func: "line LINE: PROBLEM".
-std::string ParseProblem(const cv::Exception& e, const std::string& path) {
-  const std::string& where = e.func;
-  const std::size_t close = where.find("): ", path.size());
-  if (where.rfind(path + "(", 0) != 0 || close == std::string::npos) return e.err;
-  return "line " + where.substr(path.size() + 1, close - path.size() - 1) + ": " +
-         where.substr(close + 3);
-}
-
-}  // namespace
-
-void CheckTextFile(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": file not found");
-  if (std::filesystem::file_size(path) == 0) throw InputError(path + ": empty file");
-  std::ifstream in(path, std::ios::binary);
-  char buffer[4096];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    if (std::memchr(buffer, '\0', static_cast<std::size_t>(in.gcount())) != nullptr) {
-      throw InputError(path + ": not a text file (it holds NUL bytes)");
-    }
-  }
-}
-
-// OpenCV 4.6's readers fail on headers they should refuse (tests/fuzz/regressions): the XML
-// reader dereferences null on a malformed "<?xml ...?>" declaration, the first or a later one,
-// and the YAML reader never returns from a malformed "%YAML" directive. Both are checked first.
-void CheckStorageDirectives(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::size_t start = text.find_first_not_of(" \t\r\n");
-  if (start == std::string::npos) return;
-  constexpr auto kHere = std::regex_constants::match_continuous;
-  if (text.compare(start, 5, "<?xml") == 0) {
-    static const std::regex kDeclaration(
-        R"(<\?xml(\s+[A-Za-z_:][-A-Za-z0-9_:.]*\s*=\s*("[^"<>]*"|'[^'<>]*'))+\s*\?>)");
-    for (std::size_t at = start; at != std::string::npos; at = text.find("<?", at + 2)) {
-      if (!std::regex_search(text.begin() + static_cast<std::ptrdiff_t>(at), text.end(),
-                             kDeclaration, kHere)) {
-        throw InputError(path + ": not valid XML (a malformed <?xml ...?> declaration)");
-      }
-    }
-  } else if (text.compare(start, 5, "%YAML") == 0) {
-    static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t]*(\r?\n|$))");
-    if (!std::regex_search(text.begin() + static_cast<std::ptrdiff_t>(start), text.end(),
-                           kDirective, kHere)) {
-      throw InputError(path + ": not valid YAML (a malformed %YAML directive)");
-    }
-  }
-}
-
-namespace {
-
-// Every reader looks keys up with fs[key], which asserts (a cv::Exception, not a user's error)
-// when a document's top level is a list or a scalar: a lookup of a key no file has tries them all.
-void CheckTopLevelIsMap(const cv::FileStorage& fs, const std::string& path) {
-  try {
-    (void)fs["floorbench: no such key"];
-  } catch (const cv::Exception&) {
-    throw InputError(path + ": its top level is not a map of keys");
-  }
-}
-
-}  // namespace
-
-cv::FileStorage OpenStorageFile(const std::string& path, const std::string& what) {
-  CheckTextFile(path);
-  CheckStorageDirectives(path);
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path + ": cannot be parsed");
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": cannot be parsed as " + what + " (" + ParseProblem(e, path) + ")");
-  }
-  CheckTopLevelIsMap(fs, path);
-  return fs;
-}
-
-cv::FileStorage OpenJsonFile(const std::string& path) {
-  CheckTextFile(path);
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON)) {
-      throw InputError(path + ": cannot be read");
-    }
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": not a valid JSON object (" + ParseProblem(e, path) + ")");
-  }
-  CheckTopLevelIsMap(fs, path);
-  return fs;
 }
 
 std::string FrameFileName(int index, const std::string& extension) {

@@ -157,18 +157,21 @@ TEST_F(DepthIo, IntrinsicsRoundTripYamlAndJson) {
 
 TEST_F(DepthIo, IntrinsicsFromCameraMatrices) {
   // OpenCV's calibration output: an opencv-matrix and image_width / image_height.
-  {
-    cv::FileStorage fs(Path("opencv.yaml"), cv::FileStorage::WRITE);
-    fs << "image_width" << 640 << "image_height" << 480;
-    fs << "camera_matrix" << (cv::Mat1d(3, 3) << 575.5, 0, 315.25, 0, 576.25, 230.5, 0, 0, 1);
+  CameraIntrinsics k;
+  for (const char* name : {"opencv.yaml", "opencv.xml"}) {
+    {
+      cv::FileStorage fs(Path(name), cv::FileStorage::WRITE);
+      fs << "image_width" << 640 << "image_height" << 480;
+      fs << "camera_matrix" << (cv::Mat1d(3, 3) << 575.5, 0, 315.25, 0, 576.25, 230.5, 0, 0, 1);
+    }
+    k = ReadIntrinsics(Path(name));
+    EXPECT_DOUBLE_EQ(k.fx, 575.5) << name;
+    EXPECT_DOUBLE_EQ(k.fy, 576.25) << name;
+    EXPECT_DOUBLE_EQ(k.cx, 315.25) << name;
+    EXPECT_DOUBLE_EQ(k.cy, 230.5) << name;
+    EXPECT_EQ(k.width, 640) << name;
+    EXPECT_EQ(k.height, 480) << name;
   }
-  CameraIntrinsics k = ReadIntrinsics(Path("opencv.yaml"));
-  EXPECT_DOUBLE_EQ(k.fx, 575.5);
-  EXPECT_DOUBLE_EQ(k.fy, 576.25);
-  EXPECT_DOUBLE_EQ(k.cx, 315.25);
-  EXPECT_DOUBLE_EQ(k.cy, 230.5);
-  EXPECT_EQ(k.width, 640);
-  EXPECT_EQ(k.height, 480);
   // ROS camera_info style {rows, cols, data}, no size: 0 x 0 means "the frames' size".
   k = ReadIntrinsics(WriteText("ros.yaml",
                                "%YAML:1.0\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
@@ -399,7 +402,9 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
   const std::string nul = write("nul.yaml", std::string("fx: 1\0\0", 7));
   const std::string second = write("second.yaml", "<?xml n=\"10\"?><?xml v\t\t=\t\t");
   const std::string directive = write("hang.yaml", "%YAML:1.\".\n a:230\nb: 1\n");
-  for (const std::string& path : {declaration, nul, second, directive}) {
+  const std::string attribute = write("attribute.yaml", "<?xml n=\"10\"?><Ixml v\t\t=\t\t");
+  const std::string bom = write("bom.yaml", "\xEF\xBB\xBF<?xml n=\"10\"?><Ixml v\t\t=\t\t");
+  for (const std::string& path : {declaration, nul, second, directive, attribute, bom}) {
     try {
       ReadIntrinsics(path);
       ADD_FAILURE() << path << " was read";
@@ -408,11 +413,35 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
     }
   }
-  // A well-formed declaration still reads, as the CAPE calibration's does.
+  // Markup that is not well formed is refused with its line and what is wrong.
+  const std::string head = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
+  const std::pair<std::string, std::string> malformed[] = {
+      {head + "<fx>570.</fy>\n</opencv_storage>\n", "line 3: </fy> closes no open tag"},
+      {head + "<fx>570.</fx>\n", "line 4: <opencv_storage> is never closed"},
+      {head + "<K type_id=opencv-matrix></K></opencv_storage>", "not in quotes"},
+      {head + "<K type_id=\"opencv-matrix></K></opencv_storage>", "unclosed attribute value"},
+      {head + "<K type_id></K></opencv_storage>", "line 3: an attribute without '='"},
+      {head + "<1fx>1</1fx></opencv_storage>", "line 3: a malformed tag"},
+      {head + "<!-- calibrated", "a comment that never ends"},
+      {"<?xml version=\"1.0\"?><!DOCTYPE x><opencv_storage/>", "DOCTYPE and CDATA"},
+      {head + "<fx", "the file ends inside a tag"},
+      {head + "<note/></opencv_storage>", "an empty tag"},
+  };
+  for (const auto& [text, problem] : malformed) {
+    const std::string path = write("malformed.xml", text);
+    ExpectInputError([&] { ReadIntrinsics(path); }, path + ": not valid XML");
+    ExpectInputError([&] { ReadIntrinsics(path); }, problem);
+  }
+  std::string deep = head;
+  for (int i = 0; i < 65; ++i) deep += "<a>";
+  ExpectInputError([&] { ReadIntrinsics(write("deep.xml", deep)); }, "nested more than 64 deep");
+  // Well-formed markup still reads: comments, attributes, the CAPE calibration's form.
   const std::string good = write("good.xml",
-                                 "<?xml version=\"1.0\"?>\n<opencv_storage>\n<fx>570.</fx><fy>570."
-                                 "</fy><cx>319.5</cx><cy>239.5</cy><width>640</width><height>480"
-                                 "</height>\n</opencv_storage>\n");
+                                 "<?xml version=\"1.0\"?>\n<!-- a comment -->\n"
+                                 "<opencv_storage>\n<fx>570.</fx><fy>570.</fy><cx>319.5</cx>"
+                                 "<cy>239.5</cy><width>640</width><height>480</height>\n"
+                                 "<K type_id='opencv-matrix' ><rows>3</rows></K>\n"
+                                 "</opencv_storage >\n");
   EXPECT_DOUBLE_EQ(ReadIntrinsics(good).fx, 570.0);
   const std::string yaml = write("good.yaml",
                                  "%YAML:1.0\n---\nfx: 570.\nfy: 570.\ncx: 319.5\ncy: 239.5\n"

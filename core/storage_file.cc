@@ -1,0 +1,203 @@
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core/persistence.hpp>
+#include <regex>
+#include <string_view>
+#include <vector>
+
+#include "core/depth_io.h"
+
+// The checks every OpenCV FileStorage reader makes before OpenCV parses (core/depth_io.h).
+namespace floorbench {
+namespace {
+
+// FileStorage's parse errors carry "PATH(LINE): PROBLEM" in func: "line LINE: PROBLEM".
+std::string ParseProblem(const cv::Exception& e, const std::string& path) {
+  const std::string& where = e.func;
+  const std::size_t close = where.find("): ", path.size());
+  if (where.rfind(path + "(", 0) != 0 || close == std::string::npos) return e.err;
+  return "line " + where.substr(path.size() + 1, close - path.size() - 1) + ": " +
+         where.substr(close + 3);
+}
+
+}  // namespace
+
+void CheckTextFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": file not found");
+  if (std::filesystem::file_size(path) == 0) throw InputError(path + ": empty file");
+  std::ifstream in(path, std::ios::binary);
+  char buffer[4096];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    if (std::memchr(buffer, '\0', static_cast<std::size_t>(in.gcount())) != nullptr) {
+      throw InputError(path + ": not a text file (it holds NUL bytes)");
+    }
+  }
+}
+
+namespace {
+
+constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+
+bool IsXmlSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// A cursor over an XML file's text whose failures name the file and the line.
+struct XmlCursor {
+  const std::string& text;
+  const std::string& path;
+  std::size_t at;
+
+  [[noreturn]] void Fail(const std::string& problem) const {
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+    throw InputError(path + ": not valid XML (line " + std::to_string(line) + ": " + problem + ")");
+  }
+  bool Next(std::string_view s) {
+    if (text.compare(at, s.size(), s) != 0) return false;
+    at += s.size();
+    return true;
+  }
+  bool SkipSpace() {
+    const std::size_t from = at;
+    while (at < text.size() && IsXmlSpace(text[at])) ++at;
+    return at > from;
+  }
+  // A name as OpenCV's XML reader takes it: a letter or '_', then letters, digits, '_' or '-'.
+  std::string_view Name(const char* what) {
+    const auto alpha = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
+    const auto alnum = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; };
+    const std::size_t from = at;
+    if (at < text.size() && (alpha(text[at]) || text[at] == '_')) ++at;
+    while (at > from && at < text.size() &&
+           (alnum(text[at]) || text[at] == '_' || text[at] == '-')) {
+      ++at;
+    }
+    if (at == from) Fail(std::string("a malformed ") + what);
+    return std::string_view(text).substr(from, at - from);
+  }
+};
+
+void CheckXmlDeclaration(XmlCursor& c) {
+  static const std::regex kDeclaration(
+      R"(<\?xml(\s+[A-Za-z_:][-A-Za-z0-9_:.]*\s*=\s*("[^"<>]*"|'[^'<>]*'))+\s*\?>)");
+  std::match_results<std::string::const_iterator> match;
+  if (!std::regex_search(c.text.begin() + static_cast<long>(c.at), c.text.end(), match,
+                         kDeclaration, std::regex_constants::match_continuous)) {
+    c.Fail("a malformed <?xml ...?> declaration");
+  }
+  c.at += static_cast<std::size_t>(match.length(0));
+}
+
+// After "<NAME": attributes NAME="VALUE" or NAME='VALUE', then ">" (OpenCV reads no empty tags).
+void CheckXmlTagRest(XmlCursor& c) {
+  while (true) {
+    const bool space = c.SkipSpace();
+    if (c.Next(">")) return;
+    if (c.at >= c.text.size()) c.Fail("the file ends inside a tag");
+    if (c.Next("/>")) c.Fail("an empty tag <.../>, which OpenCV does not read");
+    if (!space) c.Fail("a malformed tag");
+    c.Name("attribute name");
+    c.SkipSpace();
+    if (!c.Next("=")) c.Fail("an attribute without '=' and a value");
+    c.SkipSpace();
+    const char quote = c.at < c.text.size() ? c.text[c.at] : '\0';
+    if (quote != '"' && quote != '\'') c.Fail("an attribute value not in quotes");
+    const std::size_t close = c.text.find_first_of(std::string{quote, '<'}, c.at + 1);
+    if (close == std::string::npos || c.text[close] == '<') c.Fail("an unclosed attribute value");
+    c.at = close + 1;
+  }
+}
+
+// OpenCV 4.6's XML reader dereferences null on markup it should refuse (tests/fuzz/regressions:
+// a malformed declaration, the first or a later one, or attribute), and its YAML reader never
+// returns from a malformed "%YAML" directive. So an XML file reaches it only well formed
+// (declarations, comments, nested tags with quoted attributes, text), a YAML one with a valid
+// directive. OpenCV picks the format by the first bytes after a UTF-8 byte-order mark.
+void CheckStorageMarkup(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t start = text.starts_with(kUtf8Bom) ? kUtf8Bom.size() : 0;
+  start = text.find_first_not_of(" \t\r\n", start);
+  if (start == std::string::npos) return;
+  if (text.compare(start, 5, "%YAML") == 0) {
+    static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t]*(\r?\n|$))");
+    if (!std::regex_search(text.begin() + static_cast<long>(start), text.end(), kDirective,
+                           std::regex_constants::match_continuous)) {
+      throw InputError(path + ": not valid YAML (a malformed %YAML directive)");
+    }
+    return;
+  }
+  if (text.compare(start, 5, "<?xml") != 0) return;
+  constexpr std::size_t kMaxDepth = 64;
+  XmlCursor c{text, path, start};
+  std::vector<std::string_view> open;
+  for (c.at = text.find('<', c.at); c.at != std::string::npos; c.at = text.find('<', c.at)) {
+    if (c.Next("<!--")) {
+      const std::size_t end = text.find("-->", c.at);
+      if (end == std::string::npos) c.Fail("a comment that never ends");
+      c.at = end + 3;
+    } else if (text.compare(c.at, 2, "<?") == 0) {
+      CheckXmlDeclaration(c);
+    } else if (c.Next("<!")) {
+      c.Fail("a <!...> directive (DOCTYPE and CDATA are not supported)");
+    } else if (c.Next("</")) {
+      const std::string_view name = c.Name("closing tag");
+      c.SkipSpace();
+      if (!c.Next(">")) c.Fail("a closing tag without '>'");
+      if (open.empty() || open.back() != name) {
+        c.Fail("</" + std::string(name) + "> closes no open tag of that name");
+      }
+      open.pop_back();
+    } else {
+      c.Next("<");
+      const std::string_view name = c.Name("tag");
+      CheckXmlTagRest(c);
+      open.push_back(name);
+      if (open.size() > kMaxDepth) c.Fail("tags nested more than 64 deep");
+    }
+  }
+  c.at = text.size();
+  if (!open.empty()) c.Fail("<" + std::string(open.back()) + "> is never closed");
+}
+
+// Every reader looks keys up with fs[key], which asserts (a cv::Exception, not a user's error)
+// when a document's top level is a list or a scalar: a lookup of a key no file has tries them all.
+void CheckTopLevelIsMap(const cv::FileStorage& fs, const std::string& path) {
+  try {
+    (void)fs["floorbench: no such key"];
+  } catch (const cv::Exception&) {
+    throw InputError(path + ": its top level is not a map of keys");
+  }
+}
+
+}  // namespace
+
+cv::FileStorage OpenStorageFile(const std::string& path, const std::string& what) {
+  CheckTextFile(path);
+  CheckStorageMarkup(path);
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path + ": cannot be parsed");
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": cannot be parsed as " + what + " (" + ParseProblem(e, path) + ")");
+  }
+  CheckTopLevelIsMap(fs, path);
+  return fs;
+}
+
+cv::FileStorage OpenJsonFile(const std::string& path) {
+  CheckTextFile(path);
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON)) {
+      throw InputError(path + ": cannot be read");
+    }
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": not a valid JSON object (" + ParseProblem(e, path) + ")");
+  }
+  CheckTopLevelIsMap(fs, path);
+  return fs;
+}
+
+}  // namespace floorbench
