@@ -43,6 +43,11 @@ constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 
 bool IsXmlSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
+// The line (from 1) of text[at].
+long LineOf(const std::string& text, std::size_t at) {
+  return 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+}
+
 // A cursor over an XML file's text whose failures name the file and the line.
 struct XmlCursor {
   const std::string& text;
@@ -50,8 +55,8 @@ struct XmlCursor {
   std::size_t at;
 
   [[noreturn]] void Fail(const std::string& problem) const {
-    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
-    throw InputError(path + ": not valid XML (line " + std::to_string(line) + ": " + problem + ")");
+    throw InputError(path + ": not valid XML (line " + std::to_string(LineOf(text, at)) + ": " +
+                     problem + ")");
   }
   bool Next(std::string_view s) {
     if (text.compare(at, s.size(), s) != 0) return false;
@@ -109,26 +114,43 @@ void CheckXmlTagRest(XmlCursor& c) {
   }
 }
 
-// OpenCV 4.6's XML reader dereferences null on markup it should refuse (tests/fuzz/regressions:
-// a malformed declaration, the first or a later one, or attribute), and its YAML reader never
-// returns from a malformed "%YAML" directive. So an XML file reaches it only well formed
-// (declarations, comments, nested tags with quoted attributes, text), a YAML one with a valid
-// directive. OpenCV picks the format by the first bytes after a UTF-8 byte-order mark.
-void CheckStorageMarkup(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::size_t start = text.starts_with(kUtf8Bom) ? kUtf8Bom.size() : 0;
-  start = text.find_first_not_of(" \t\r\n", start);
-  if (start == std::string::npos) return;
-  if (text.compare(start, 5, "%YAML") == 0) {
-    static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t]*(\r?\n|$))");
-    if (!std::regex_search(text.begin() + static_cast<long>(start), text.end(), kDirective,
-                           std::regex_constants::match_continuous)) {
-      throw InputError(path + ": not valid YAML (a malformed %YAML directive)");
+// OpenCV's readers take a lone CR for a line end and drop the rest of the line; inside an XML
+// tag that leaves its reader at a null pointer (intrinsics/opencv_xml_lone_cr_segv).
+void CheckLineEnds(const std::string& text, const std::string& path) {
+  for (std::size_t at = text.find('\r'); at != std::string::npos; at = text.find('\r', at + 1)) {
+    if (at + 1 == text.size() || text[at + 1] != '\n') {
+      throw InputError(path + ": line " + std::to_string(LineOf(text, at)) +
+                       " ends in a carriage return without a line feed");
     }
-    return;
   }
-  if (text.compare(start, 5, "<?xml") != 0) return;
+}
+
+// After the "%YAML:1.x" directive (a malformed one never returns, reference_curve/
+// opencv_yaml_directive_hang), a document marker "---" or "..." must stand alone on its line: with
+// content after it OpenCV can loop forever (reference_curve/opencv_yaml_marker_content_hang).
+void CheckYamlMarkup(const std::string& text, const std::string& path, std::size_t start) {
+  static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t]*(\r?\n|$))");
+  if (!std::regex_search(text.begin() + static_cast<long>(start), text.end(), kDirective,
+                         std::regex_constants::match_continuous)) {
+    throw InputError(path + ": not valid YAML (a malformed %YAML directive)");
+  }
+  for (std::size_t at = start; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::string_view line = std::string_view(text).substr(at, end - at);
+    if ((line.starts_with("---") || line.starts_with("...")) &&
+        line.find_first_not_of(" \t\r", 3) != std::string_view::npos) {
+      throw InputError(path + ": not valid YAML (line " + std::to_string(LineOf(text, at)) +
+                       ": content after the document marker " + std::string(line.substr(0, 3)) +
+                       ")");
+    }
+    at = end + 1;
+  }
+}
+
+// OpenCV's XML reader dereferences null on markup it should refuse (tests/fuzz/regressions:
+// a malformed declaration, the first or a later one, or attribute), so an XML file reaches it only
+// well formed: declarations, comments, nested tags with quoted attributes, and text.
+void CheckXmlMarkup(const std::string& text, const std::string& path, std::size_t start) {
   constexpr std::size_t kMaxDepth = 64;
   XmlCursor c{text, path, start};
   std::vector<std::string_view> open;
@@ -161,6 +183,18 @@ void CheckStorageMarkup(const std::string& path) {
   if (!open.empty()) c.Fail("<" + std::string(open.back()) + "> is never closed");
 }
 
+// OpenCV picks the format by the first bytes after a UTF-8 byte-order mark, as these checks do.
+void CheckStorageMarkup(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CheckLineEnds(text, path);
+  std::size_t start = text.starts_with(kUtf8Bom) ? kUtf8Bom.size() : 0;
+  start = text.find_first_not_of(" \t\r\n", start);
+  if (start == std::string::npos) return;
+  if (text.compare(start, 5, "%YAML") == 0) CheckYamlMarkup(text, path, start);
+  if (text.compare(start, 5, "<?xml") == 0) CheckXmlMarkup(text, path, start);
+}
+
 // Every reader looks keys up with fs[key], which asserts (a cv::Exception, not a user's error)
 // when a document's top level is a list or a scalar: a lookup of a key no file has tries them all.
 void CheckTopLevelIsMap(const cv::FileStorage& fs, const std::string& path) {
@@ -188,6 +222,7 @@ cv::FileStorage OpenStorageFile(const std::string& path, const std::string& what
 
 cv::FileStorage OpenJsonFile(const std::string& path) {
   CheckTextFile(path);
+  CheckStorageMarkup(path);
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON)) {

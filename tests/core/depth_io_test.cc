@@ -404,7 +404,10 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
   const std::string directive = write("hang.yaml", "%YAML:1.\".\n a:230\nb: 1\n");
   const std::string attribute = write("attribute.yaml", "<?xml n=\"10\"?><Ixml v\t\t=\t\t");
   const std::string bom = write("bom.yaml", "\xEF\xBB\xBF<?xml n=\"10\"?><Ixml v\t\t=\t\t");
-  for (const std::string& path : {declaration, nul, second, directive, attribute, bom}) {
+  const std::string cr = write("cr.yaml", "<?xml n=" + std::string(100, '\r') + "\"\"?>");
+  const std::string marker = write("marker.yaml", "%YAML:1.0\n--- x:0\nb: -1\n");
+  for (const std::string& path :
+       {declaration, nul, second, directive, attribute, bom, cr, marker}) {
     try {
       ReadIntrinsics(path);
       ADD_FAILURE() << path << " was read";
@@ -443,6 +446,13 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
                                  "<K type_id='opencv-matrix' ><rows>3</rows></K>\n"
                                  "</opencv_storage >\n");
   EXPECT_DOUBLE_EQ(ReadIntrinsics(good).fx, 570.0);
+  ExpectInputError([&] { ReadIntrinsics(cr); }, "line 1 ends in a carriage return without");
+  ExpectInputError([&] { ReadIntrinsics(marker); }, "line 2: content after the document marker");
+  // Windows line ends are fine.
+  std::string crlf =
+      "<?xml version=\"1.0\"?>\r\n<opencv_storage>\r\n<fx>571.</fx><fy>570.</fy>"
+      "<cx>319.5</cx><cy>239.5</cy>\r\n</opencv_storage>\r\n";
+  EXPECT_DOUBLE_EQ(ReadIntrinsics(write("crlf.xml", crlf)).fx, 571.0);
   const std::string yaml = write("good.yaml",
                                  "%YAML:1.0\n---\nfx: 570.\nfy: 570.\ncx: 319.5\ncy: 239.5\n"
                                  "width: 640\nheight: 480\n");
