@@ -8,12 +8,28 @@ function(floorbench_add_library name)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-# floorbench_hot_code(TARGET): the per-pixel loops the tests spend their time in (core, sim) are
-# built at -O1 or better even in a sanitizer build at -O0, whose tests would otherwise take
-# minutes; the rest stays quick to build.
+# floorbench_hot_code(TARGET [READERS SOURCES...]): the per-pixel loops the tests spend their time
+# in (core, sim) are built at -O2 in a sanitizer build, not -O1, and under ASan without UBSan's
+# alignment, null and object-size checks: with those clang inlines none of Eigen's expression
+# templates, and a test rendered frames 180 times slower than in Release. ASan still catches null
+# and out-of-bounds accesses there; READERS, the sources that parse binary input, keep every check.
 function(floorbench_hot_code target)
-  if(FLOORBENCH_SANITIZE OR FLOORBENCH_TSAN)
-    target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:-O1>)
+  cmake_parse_arguments(ARG "" "" "READERS" ${ARGN})
+  if(NOT (FLOORBENCH_SANITIZE OR FLOORBENCH_TSAN))
+    return()
+  endif()
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:-O2>)
+  if(FLOORBENCH_SANITIZE)
+    set(checks alignment,null,object-size)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:-fno-sanitize=${checks}>)
+    set_source_files_properties(${ARG_READERS} PROPERTIES COMPILE_OPTIONS -fsanitize=${checks})
+  endif()
+endfunction()
+
+# floorbench_test_pch(TARGET): a test's sources start from tests/testing/pch.h, precompiled once.
+function(floorbench_test_pch target)
+  if(TARGET floorbench_test_pch)
+    target_precompile_headers(${target} REUSE_FROM floorbench_test_pch)
   endif()
 endfunction()
 
@@ -23,6 +39,7 @@ function(floorbench_add_test module name)
   set(target test_${module}_${name})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  floorbench_test_pch(${target})
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   add_test(NAME ${module}/${name} COMMAND ${target})
   set_tests_properties(${module}/${name} PROPERTIES TIMEOUT 600)

@@ -1,30 +1,39 @@
 #!/usr/bin/env bash
 # Installs what is missing, then builds and runs floorbench.
-# Usage: tools/build.sh [demo|test|sanitize]
-#   (none)    configure and build the Release tree, build/
-#   demo      build/, then the main job: the depth paper's experiments on 60-frame versions of the
-#             recipe datasets (render, every detector, scores, figures), about 2 min on 2 cores;
-#             report in paper_report/
-#   test      build/, then every test in it, then the threaded tests that need no CLI under
-#             ThreadSanitizer (tools/sanitize.sh ci); what CI runs (.ci/run), 11 min on 2 cores
-#   sanitize  every test under ASan + UBSan (build-asan/), the threaded tests under TSan
-#             (build-tsan/), each fuzz harness for a few seconds (tools/sanitize.sh all; 35 min
-#             on 2 cores, beyond CI's 20)
+# Usage: tools/build.sh [demo|test|suite|sanitize]
+#   (none)    configure and build the Release tree, build/, tests and benchmarks included
+#   demo      build/ without the tests, then the main job: the depth paper's experiments on 60-frame
+#             versions of the recipe datasets (render, every detector, scores, figures), about
+#             2 min on 2 cores; report in paper_report/
+#   test      what CI runs (.ci/run): build/ without the tests and a smoke run of its binary
+#             (floorbench demo), then every test under ASan + UBSan (build-asan/), each fuzz
+#             harness for 2 s, the threaded tests that need no CLI under TSan (tools/sanitize.sh
+#             ci); under 20 min on 2 cores
+#   suite     build/ with the tests, then every test in it (the Release suite, 90 s once built)
+#   sanitize  every test under ASan + UBSan, every threaded test under TSan, each fuzz harness
+#             for a few seconds (tools/sanitize.sh all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
+# release ON|OFF: build/ with or without the tests (the CLI, its plugins and the benchmarks always).
 release() {
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFLOORBENCH_BUILD_TESTS="$1"
   cmake --build build -j "$(nproc)"
 }
 case "${1:-}" in
-  demo) release && build/bin/floorbench experiment paper --frames 60 --out paper_report ;;
+  demo) release OFF && build/bin/floorbench experiment paper --frames 60 --out paper_report ;;
   test)
-    release
-    ctest --test-dir build --output-on-failure -j "$(nproc)"
+    release OFF
+    smoke=$(mktemp -d)
+    build/bin/floorbench demo --out "$smoke/demo_out" >/dev/null
+    rm -rf "$smoke"
     bash tools/sanitize.sh ci
     ;;
+  suite)
+    release ON
+    ctest --test-dir build --output-on-failure -j "$(nproc)"
+    ;;
   sanitize) bash tools/sanitize.sh all ;;
-  "") release ;;
-  *) echo "usage: tools/build.sh [demo|test|sanitize]" >&2; exit 2 ;;
+  "") release ON ;;
+  *) echo "usage: tools/build.sh [demo|test|suite|sanitize]" >&2; exit 2 ;;
 esac

@@ -6,9 +6,10 @@
 #                                               needs no CLI (what CI runs)
 #   bash tools/sanitize.sh fuzz [NAME|all] [S]  each libFuzzer harness S seconds (default 60) from
 #                                               its seeds (build-asan/); tools/fuzz.sh is this
-#   bash tools/sanitize.sh ci                   tsan sim (tools/build.sh test runs it after the suite)
+#   bash tools/sanitize.sh ci                   asan, every harness for 2 s with a fixed seed, tsan sim
+#                                               (tools/build.sh test runs it after the Release suite)
 #   bash tools/sanitize.sh all                  asan, tsan, then every harness for 4 s (tools/build.sh
-#                                               sanitize; 35 min on 2 cores, beyond CI's 20)
+#                                               sanitize)
 # Exit 1 on a failed test, a sanitizer report, or a fuzzer's crash, leak or timeout (with the
 # reproducer's path and how to replay it); 2 on a bad command line.
 set -euo pipefail
@@ -75,6 +76,8 @@ run_fuzz() {
     fi
     names=("$target")
   fi
+  # The harnesses write each input as a file: in memory when there is a tmpfs, which is faster.
+  if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
   local status=0
   for t in "${names[@]}"; do
     local corpus=$build/fuzz/corpus/$t artifacts=$build/fuzz/artifacts/$t
@@ -89,10 +92,13 @@ run_fuzz() {
       local extra=tests/fuzz/dict/${t/#glb/gltf}.dict  # .glb and .gltf share glTF's keys
       if [ -f "$extra" ]; then cat "$extra"; fi
     } >"$dict"
-    local dict_flag=("-dict=$dict")
+    local flags=("-dict=$dict")
+    # FLOORBENCH_FUZZ_SEED fixes the mutations (CI: the same inputs on every run, so a finding
+    # is not a matter of luck); unset, each run explores anew.
+    if [ -n "${FLOORBENCH_FUZZ_SEED:-}" ]; then flags+=("-seed=$FLOORBENCH_FUZZ_SEED"); fi
     # -timeout and -rss_limit_mb bound each input: a hang or a blow-up is a failure.
     if ! "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 \
-        -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict_flag[@]}" "$corpus" \
+        -print_final_stats=1 -artifact_prefix="$artifacts/" "${flags[@]}" "$corpus" \
         >"$log" 2>&1; then
       status=1
       echo "fuzz: $t FAILED; reproducer(s) in $artifacts/:" >&2
@@ -113,7 +119,7 @@ case "${1:-}" in
   asan) run_asan ;;
   tsan) run_tsan "${2:-}" ;;
   fuzz) shift; run_fuzz "$@" ;;
-  ci) run_tsan sim ;;
+  ci) run_asan && FLOORBENCH_FUZZ_SEED=1 run_fuzz all 2 && run_tsan sim ;;
   all) run_asan && run_tsan && run_fuzz all "${FLOORBENCH_FUZZ_SECONDS:-4}" ;;
-  *) sed -n 2,13p "$0" >&2; exit 2 ;;
+  *) sed -n 2,14p "$0" >&2; exit 2 ;;
 esac

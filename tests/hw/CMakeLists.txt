@@ -9,6 +9,7 @@ target_link_libraries(test_hw_openni2 PRIVATE floorbench_hw floorbench_sim GTest
   GTest::gtest_main)
 set_target_properties(test_hw_openni2 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_dependencies(test_hw_openni2 floorbench_openni2_driver)
+floorbench_test_pch(test_hw_openni2)
 target_compile_definitions(test_hw_openni2 PRIVATE FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 add_test(NAME hw/openni2 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_sim_openni2.sh
   ${CMAKE_BINARY_DIR}/lib/OpenNI2/OpenNI.ini $<TARGET_FILE:test_hw_openni2>)

@@ -56,6 +56,7 @@ target_compile_definitions(test_tools_live_cli PRIVATE FLOORBENCH_BIN="$<TARGET_
 add_dependencies(test_tools_live_cli floorbench)
 # live and play through OpenNI2 and the simulated device, in a private mount namespace.
 add_executable(test_tools_live_openni2_cli live_openni2_cli_test.cc)
+floorbench_test_pch(test_tools_live_openni2_cli)
 target_link_libraries(test_tools_live_openni2_cli PRIVATE floorbench_hw floorbench_core
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 set_target_properties(test_tools_live_openni2_cli PROPERTIES
