@@ -9,16 +9,12 @@ function(floorbench_add_library name)
 endfunction()
 
 # floorbench_hot_code(TARGET [READERS SOURCES...]): the per-pixel loops the tests spend their time
-# in (core, sim) are built at -O2 in a sanitizer build, not -O1, and under ASan without UBSan's
-# alignment, null and object-size checks: with those clang inlines none of Eigen's expression
-# templates, and a test rendered frames 180 times slower than in Release. ASan still catches null
-# and out-of-bounds accesses there; READERS, the sources that parse binary input, keep every check.
+# in (core, sim) are built under ASan without UBSan's alignment, null and object-size checks: with
+# them clang inlines none of Eigen's expression templates, and a test rendered frames 180 times
+# slower than in Release. ASan still catches null and out-of-bounds accesses there; READERS, the
+# sources that parse binary input, keep every check.
 function(floorbench_hot_code target)
   cmake_parse_arguments(ARG "" "" "READERS" ${ARGN})
-  if(NOT (FLOORBENCH_SANITIZE OR FLOORBENCH_TSAN))
-    return()
-  endif()
-  target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:-O2>)
   if(FLOORBENCH_SANITIZE)
     set(checks alignment,null,object-size)
     target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:-fno-sanitize=${checks}>)
@@ -26,8 +22,17 @@ function(floorbench_hot_code target)
   endif()
 endfunction()
 
+# floorbench_test_flags(TARGET): a test's own code is not fuzzed, so it has no libFuzzer coverage,
+# which builds and runs faster (the libraries it tests keep theirs).
+function(floorbench_test_flags target)
+  if(FLOORBENCH_FUZZ AND FLOORBENCH_FUZZ_COVERAGE)
+    target_compile_options(${target} PRIVATE -fno-sanitize=fuzzer-no-link)
+  endif()
+endfunction()
+
 # floorbench_test_pch(TARGET): a test's sources start from tests/testing/pch.h, precompiled once.
 function(floorbench_test_pch target)
+  floorbench_test_flags(${target})
   if(TARGET floorbench_test_pch)
     target_precompile_headers(${target} REUSE_FROM floorbench_test_pch)
   endif()

@@ -126,23 +126,32 @@ void CheckLineEnds(const std::string& text, const std::string& path) {
 }
 
 // After the "%YAML:1.x" directive (a malformed one never returns, reference_curve/
-// opencv_yaml_directive_hang), a document marker "---" or "..." must stand alone on its line: with
-// content after it OpenCV can loop forever (reference_curve/opencv_yaml_marker_content_hang).
+// opencv_yaml_directive_hang), a document marker "---" or "..." must stand alone on its line, and
+// after "..." only a new "---" may follow: otherwise OpenCV can loop forever
+// (reference_curve/opencv_yaml_marker_content_hang, opencv_yaml_after_document_end_hang).
 void CheckYamlMarkup(const std::string& text, const std::string& path, std::size_t start) {
   static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t]*(\r?\n|$))");
   if (!std::regex_search(text.begin() + static_cast<long>(start), text.end(), kDirective,
                          std::regex_constants::match_continuous)) {
     throw InputError(path + ": not valid YAML (a malformed %YAML directive)");
   }
+  const auto fail = [&](std::size_t at, const std::string& problem) {
+    throw InputError(path + ": not valid YAML (line " + std::to_string(LineOf(text, at)) + ": " +
+                     problem + ")");
+  };
+  bool ended = false;  // after "...", before the next "---"
   for (std::size_t at = start; at < text.size();) {
     const std::size_t end = std::min(text.find('\n', at), text.size());
     const std::string_view line = std::string_view(text).substr(at, end - at);
-    if ((line.starts_with("---") || line.starts_with("...")) &&
-        line.find_first_not_of(" \t\r", 3) != std::string_view::npos) {
-      throw InputError(path + ": not valid YAML (line " + std::to_string(LineOf(text, at)) +
-                       ": content after the document marker " + std::string(line.substr(0, 3)) +
-                       ")");
+    const bool marker = line.starts_with("---") || line.starts_with("...");
+    if (marker && line.find_first_not_of(" \t\r", 3) != std::string_view::npos) {
+      fail(at, "content after the document marker " + std::string(line.substr(0, 3)));
     }
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (ended && !marker && first != std::string_view::npos && line[first] != '#') {
+      fail(at, "content after the document end marker ... without a new ---");
+    }
+    if (marker) ended = line.starts_with("...");
     at = end + 1;
   }
 }

@@ -10,6 +10,7 @@ add_executable(floorbench_test_pch testing/pch_main.cc)
 target_link_libraries(floorbench_test_pch PRIVATE floorbench_core nlohmann_json::nlohmann_json
   GTest::gtest GTest::gtest_main)
 target_precompile_headers(floorbench_test_pch PRIVATE testing/pch.h)
+floorbench_test_flags(floorbench_test_pch)
 set_target_properties(floorbench_test_pch PROPERTIES UNITY_BUILD OFF
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 

@@ -12,6 +12,7 @@ packages=(
   libopenni2-dev libfreenect-dev libsqlite3-dev
   python3-matplotlib
   clang libclang-rt-14-dev  # tools/sanitize.sh (CI too): libFuzzer, ASan, UBSan, TSan
+  lld  # links five times faster than GNU ld (CMakeLists.txt)
   slurm-wlm munge iproute2  # the one-node Slurm cluster of tests/tools/sweep_slurm_test.cc
 )
 

@@ -61,7 +61,45 @@ run_tsan() {
   ctest --test-dir build-tsan --output-on-failure -j"$jobs" --timeout 900 -R "$regex"
 }
 
-# Each harness's corpus starts from its seeds (tests/fuzz/seeds.cc) and the kept regressions.
+# One harness for `seconds`: its corpus starts from its seeds (tests/fuzz/seeds.cc) and the kept
+# regressions; prints its executions and coverage, or the reproducer; fails on a finding.
+fuzz_one() {
+  local t=$1 seconds=$2 build=$3
+  local corpus=$build/fuzz/corpus/$t artifacts=$build/fuzz/artifacts/$t
+  local log=$build/fuzz/$t.log dict=$build/fuzz/$t.dict status=0
+  mkdir -p "$corpus" "$artifacts"
+  FLOORBENCH_FUZZ_SEEDS=$corpus "$build/bin/fuzz_$t" >/dev/null
+  if [ -d "tests/fuzz/regressions/$t" ]; then cp tests/fuzz/regressions/"$t"/* "$corpus"/; fi
+  # The dictionary: common tokens, the keys and names in the seeds, the harness's own extras.
+  {
+    grep -v '^#' tests/fuzz/dict/common.dict
+    grep -ahoE '"[A-Za-z_][A-Za-z0-9_.]{1,40}"' "$corpus"/seed_* | sort -u | sed 's/"/\\"/g; s/.*/"&"/' || true
+    local extra=tests/fuzz/dict/${t/#glb/gltf}.dict  # .glb and .gltf share glTF's keys
+    if [ -f "$extra" ]; then cat "$extra"; fi
+  } >"$dict"
+  local flags=("-dict=$dict")
+  # FLOORBENCH_FUZZ_SEED fixes the mutations (CI: the same inputs on every run, so a finding
+  # is not a matter of luck); unset, each run explores anew.
+  if [ -n "${FLOORBENCH_FUZZ_SEED:-}" ]; then flags+=("-seed=$FLOORBENCH_FUZZ_SEED"); fi
+  # -timeout and -rss_limit_mb bound each input: a hang or a blow-up is a failure.
+  if ! "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 \
+      -print_final_stats=1 -artifact_prefix="$artifacts/" "${flags[@]}" "$corpus" \
+      >"$log" 2>&1; then
+    status=1
+    echo "fuzz: $t FAILED; reproducer(s) in $artifacts/:"
+    ls "$artifacts"
+    grep -m1 -E "ERROR: |SUMMARY: |floorbench fuzz: " "$log" || true
+    echo "  replay: $build/bin/fuzz_$t $artifacts/<file>   log: $log"
+  fi
+  local runs cov
+  runs=$(grep -oP 'stat::number_of_executed_units: \K[0-9]+' "$log" | tail -1 || true)
+  cov=$(grep -oP 'cov: \K[0-9]+' "$log" | tail -1 || true)
+  printf 'fuzz: %-16s %9s executions in %s s, coverage %s edges\n' "$t" "${runs:-?}" \
+    "$seconds" "${cov:-?}"
+  return $status
+}
+
+# Every harness, or one, for `seconds` each.
 run_fuzz() {
   local target=${1:-all} seconds=${2:-60} build=$asan
   configure_asan
@@ -78,40 +116,20 @@ run_fuzz() {
   fi
   # The harnesses write each input as a file: in memory when there is a tmpfs, which is faster.
   if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
-  local status=0
-  for t in "${names[@]}"; do
-    local corpus=$build/fuzz/corpus/$t artifacts=$build/fuzz/artifacts/$t
-    local log=$build/fuzz/$t.log dict=$build/fuzz/$t.dict
-    mkdir -p "$corpus" "$artifacts"
-    FLOORBENCH_FUZZ_SEEDS=$corpus "$build/bin/fuzz_$t" >/dev/null
-    if [ -d "tests/fuzz/regressions/$t" ]; then cp tests/fuzz/regressions/"$t"/* "$corpus"/; fi
-    # The dictionary: common tokens, the keys and names in the seeds, the harness's own extras.
-    {
-      grep -v '^#' tests/fuzz/dict/common.dict
-      grep -ahoE '"[A-Za-z_][A-Za-z0-9_.]{1,40}"' "$corpus"/seed_* | sort -u | sed 's/"/\\"/g; s/.*/"&"/' || true
-      local extra=tests/fuzz/dict/${t/#glb/gltf}.dict  # .glb and .gltf share glTF's keys
-      if [ -f "$extra" ]; then cat "$extra"; fi
-    } >"$dict"
-    local flags=("-dict=$dict")
-    # FLOORBENCH_FUZZ_SEED fixes the mutations (CI: the same inputs on every run, so a finding
-    # is not a matter of luck); unset, each run explores anew.
-    if [ -n "${FLOORBENCH_FUZZ_SEED:-}" ]; then flags+=("-seed=$FLOORBENCH_FUZZ_SEED"); fi
-    # -timeout and -rss_limit_mb bound each input: a hang or a blow-up is a failure.
-    if ! "$build/bin/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 \
-        -print_final_stats=1 -artifact_prefix="$artifacts/" "${flags[@]}" "$corpus" \
-        >"$log" 2>&1; then
-      status=1
-      echo "fuzz: $t FAILED; reproducer(s) in $artifacts/:" >&2
-      ls "$artifacts" >&2
-      grep -m1 -E "ERROR: |SUMMARY: |floorbench fuzz: " "$log" >&2 || true
-      echo "  replay: $build/bin/fuzz_$t $artifacts/<file>   log: $log" >&2
+  # As many harnesses at once as there are cores; each one's report is printed in order.
+  local status=0 out=$build/fuzz/reports i pids=()
+  mkdir -p "$out"
+  for i in "${!names[@]}"; do
+    if [ ${#pids[@]} -ge "$jobs" ]; then
+      wait "${pids[$((i - jobs))]}" || status=1
     fi
-    local runs cov
-    runs=$(grep -oP 'stat::number_of_executed_units: \K[0-9]+' "$log" | tail -1 || true)
-    cov=$(grep -oP 'cov: \K[0-9]+' "$log" | tail -1 || true)
-    printf 'fuzz: %-16s %9s executions in %s s, coverage %s edges\n' "$t" "${runs:-?}" \
-      "$seconds" "${cov:-?}"
+    fuzz_one "${names[$i]}" "$seconds" "$build" >"$out/${names[$i]}" 2>&1 &
+    pids+=($!)
   done
+  for i in "${!pids[@]}"; do
+    if [ "$i" -ge $((${#pids[@]} - jobs)) ]; then wait "${pids[$i]}" || status=1; fi
+  done
+  for t in "${names[@]}"; do cat "$out/$t"; done
   return $status
 }
 

@@ -406,8 +406,9 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
   const std::string bom = write("bom.yaml", "\xEF\xBB\xBF<?xml n=\"10\"?><Ixml v\t\t=\t\t");
   const std::string cr = write("cr.yaml", "<?xml n=" + std::string(100, '\r') + "\"\"?>");
   const std::string marker = write("marker.yaml", "%YAML:1.0\n--- x:0\nb: -1\n");
+  const std::string ended = write("ended.yaml", "%YAML:1.0\na: 1\n...\n-\n");
   for (const std::string& path :
-       {declaration, nul, second, directive, attribute, bom, cr, marker}) {
+       {declaration, nul, second, directive, attribute, bom, cr, marker, ended}) {
     try {
       ReadIntrinsics(path);
       ADD_FAILURE() << path << " was read";
@@ -448,6 +449,12 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
   EXPECT_DOUBLE_EQ(ReadIntrinsics(good).fx, 570.0);
   ExpectInputError([&] { ReadIntrinsics(cr); }, "line 1 ends in a carriage return without");
   ExpectInputError([&] { ReadIntrinsics(marker); }, "line 2: content after the document marker");
+  ExpectInputError([&] { ReadIntrinsics(ended); }, "line 4: content after the document end");
+  // A document end followed by a new document, blank lines or comments is fine.
+  const std::string documents = write("documents.yaml",
+                                      "%YAML:1.0\n---\nfx: 572.\nfy: 570.\ncx: 319.5\ncy: 239.5\n"
+                                      "...\n\n# the end\n");
+  EXPECT_DOUBLE_EQ(ReadIntrinsics(documents).fx, 572.0);
   // Windows line ends are fine.
   std::string crlf =
       "<?xml version=\"1.0\"?>\r\n<opencv_storage>\r\n<fx>571.</fx><fy>570.</fy>"
