@@ -223,7 +223,13 @@ std::vector<TimedFrame> ReadTumList(const std::string& folder, const std::string
       throw InputError(list.string() + ": line " + std::to_string(number) +
                        " is not 'timestamp filename'");
     }
-    const fs::path file = fs::weakly_canonical(root / name);
+    std::error_code ec;  // a name too long for the file system is the list's fault, not ours
+    const fs::path file = fs::weakly_canonical(root / name, ec);
+    if (ec) {
+      throw InputError(list.string() + ": line " + std::to_string(number) + " names '" +
+                       name.substr(0, 60) + (name.size() > 60 ? "...'" : "'") + " (" +
+                       ec.message() + ")");
+    }
     const auto [end, unused] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
     if (end != root.end() || fs::path(name).is_absolute()) {
       throw InputError(list.string() + ": line " + std::to_string(number) + " names '" + name +

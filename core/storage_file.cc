@@ -220,11 +220,15 @@ cv::FileStorage OpenStorageFile(const std::string& path, const std::string& what
   CheckTextFile(path);
   CheckStorageMarkup(path);
   cv::FileStorage fs;
+  bool opened = false;
   try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path + ": cannot be parsed");
+    opened = fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot be parsed as " + what + " (" + ParseProblem(e, path) + ")");
+  } catch (const std::exception& e) {  // OpenCV's YAML reader lets std::length_error through
+    throw InputError(path + ": cannot be parsed as " + what + " (" + e.what() + ")");
   }
+  if (!opened) throw InputError(path + ": cannot be parsed");
   CheckTopLevelIsMap(fs, path);
   return fs;
 }
@@ -233,13 +237,15 @@ cv::FileStorage OpenJsonFile(const std::string& path) {
   CheckTextFile(path);
   CheckStorageMarkup(path);
   cv::FileStorage fs;
+  bool opened = false;
   try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON)) {
-      throw InputError(path + ": cannot be read");
-    }
+    opened = fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
   } catch (const cv::Exception& e) {
     throw InputError(path + ": not a valid JSON object (" + ParseProblem(e, path) + ")");
+  } catch (const std::exception& e) {
+    throw InputError(path + ": not a valid JSON object (" + e.what() + ")");
   }
+  if (!opened) throw InputError(path + ": cannot be read");
   CheckTopLevelIsMap(fs, path);
   return fs;
 }

@@ -5,7 +5,7 @@
 #   demo      build/ without the tests, then the main job: the depth paper's experiments on 60-frame
 #             versions of the recipe datasets (render, every detector, scores, figures), about
 #             2 min on 2 cores; report in paper_report/
-#   test      what CI runs (.ci/run): build/ without the tests and a smoke run of its binary
+#   test      what CI runs (.ci/run): build/ without tests or benchmarks, a smoke run of its binary
 #             (floorbench demo), then every test under ASan + UBSan (build-asan/), each fuzz
 #             harness for 2 s, the threaded tests that need no CLI under TSan (tools/sanitize.sh
 #             ci); under 20 min on 2 cores
@@ -15,15 +15,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
-# release ON|OFF: build/ with or without the tests (the CLI, its plugins and the benchmarks always).
+# release TESTS [BENCHMARKS]: build/ (the CLI and its plugins) with or without the tests and the
+# benchmarks (ON unless said).
 release() {
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFLOORBENCH_BUILD_TESTS="$1"
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFLOORBENCH_BUILD_TESTS="$1" \
+    -DFLOORBENCH_BUILD_BENCHMARKS="${2:-ON}"
   cmake --build build -j "$(nproc)"
 }
 case "${1:-}" in
   demo) release OFF && build/bin/floorbench experiment paper --frames 60 --out paper_report ;;
   test)
-    release OFF
+    release OFF OFF  # CI's 20 minutes: the benchmarks build with the other modes
     smoke=$(mktemp -d)
     build/bin/floorbench demo --out "$smoke/demo_out" >/dev/null
     rm -rf "$smoke"

@@ -44,21 +44,45 @@ run_asan() {
 # The tests whose code runs threads: TBB tiles of the ray caster and RGB camera, the parallel
 # evaluation and sweep loops with their progress bar, the OpenNI2 device's frame thread.
 tsan_tests=(sim/raycaster sim/rgb sim/dataset tools/eval_cli tools/sweep_cli hw/openni2)
-run_tsan() {
-  local tests=("${tsan_tests[@]}") targets=(floorbench_openni2_driver)
-  if [ "${1:-}" = sim ]; then
-    tests=(sim/raycaster sim/rgb sim/dataset hw/openni2)
-  else
-    targets+=(floorbench)
-  fi
+# tsan_build [sim]: configure build-tsan/ and build what the tests need (sim: no CLI).
+tsan_build() {
+  local targets=(floorbench_openni2_driver) t
+  if [ "${1:-}" != sim ]; then targets+=(floorbench); fi
   CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Sanitize \
     -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DFLOORBENCH_TSAN=ON -DFLOORBENCH_NATIVE=OFF \
     -DFLOORBENCH_BUILD_BENCHMARKS=OFF >/dev/null
-  for t in "${tests[@]}"; do targets+=("test_${t//\//_}"); done
+  for t in $(tsan_list "${1:-}"); do targets+=("test_${t//\//_}"); done
   cmake --build build-tsan -j"$jobs" --target "${targets[@]}"
+}
+tsan_list() {
+  if [ "${1:-}" = sim ]; then echo sim/raycaster sim/rgb sim/dataset hw/openni2; else
+    echo "${tsan_tests[@]}"; fi
+}
+run_tsan() {
+  tsan_build "${1:-}"
   local regex
-  regex="^($(IFS='|'; echo "${tests[*]}"))\$"
+  regex="^($(tsan_list "${1:-}" | tr ' ' '|'))\$"
   ctest --test-dir build-tsan --output-on-failure -j"$jobs" --timeout 900 -R "$regex"
+}
+
+# CI: the ASan tree and suite, the fuzzers, the TSan tests that need no CLI. The TSan tree builds
+# at the lowest priority meanwhile, on the cores the suite leaves idle while its tests wait.
+run_ci() {
+  configure_asan
+  cmake --build "$asan" -j"$jobs"
+  local log=$asan/tsan_build.log status=0
+  nice -n 19 bash "$0" tsan-build-sim >"$log" 2>&1 &
+  local pid=$!
+  trap 'kill $pid 2>/dev/null || true' EXIT
+  ctest --test-dir "$asan" --output-on-failure -j"$jobs" --timeout 900 || status=1
+  if [ $status -eq 0 ]; then FLOORBENCH_FUZZ_SEED=1 run_fuzz all 2 || status=1; fi
+  if [ $status -ne 0 ]; then return 1; fi
+  if ! wait $pid; then
+    cat "$log" >&2
+    return 1
+  fi
+  trap - EXIT
+  run_tsan sim
 }
 
 # One harness for `seconds`: its corpus starts from its seeds (tests/fuzz/seeds.cc) and the kept
@@ -137,7 +161,8 @@ case "${1:-}" in
   asan) run_asan ;;
   tsan) run_tsan "${2:-}" ;;
   fuzz) shift; run_fuzz "$@" ;;
-  ci) run_asan && FLOORBENCH_FUZZ_SEED=1 run_fuzz all 2 && run_tsan sim ;;
+  ci) run_ci ;;
+  tsan-build-sim) tsan_build sim ;;
   all) run_asan && run_tsan && run_fuzz all "${FLOORBENCH_FUZZ_SECONDS:-4}" ;;
   *) sed -n 2,14p "$0" >&2; exit 2 ;;
 esac
