@@ -83,15 +83,17 @@ struct XmlCursor {
   }
 };
 
+// std::regex recurses once a character, so it only ever sees a declaration's first 1024.
 void CheckXmlDeclaration(XmlCursor& c) {
   static const std::regex kDeclaration(
       R"(<\?xml(\s+[A-Za-z_:][-A-Za-z0-9_:.]*\s*=\s*("[^"<>]*"|'[^'<>]*'))+\s*\?>)");
-  std::match_results<std::string::const_iterator> match;
-  if (!std::regex_search(c.text.begin() + static_cast<long>(c.at), c.text.end(), match,
-                         kDeclaration, std::regex_constants::match_continuous)) {
+  const std::size_t end = c.text.find("?>", c.at);
+  if (end == std::string::npos || end + 2 - c.at > 1024 ||
+      !std::regex_match(c.text.begin() + static_cast<long>(c.at),
+                        c.text.begin() + static_cast<long>(end + 2), kDeclaration)) {
     c.Fail("a malformed <?xml ...?> declaration");
   }
-  c.at += static_cast<std::size_t>(match.length(0));
+  c.at = end + 2;
 }
 
 // After "<NAME": attributes NAME="VALUE" or NAME='VALUE', then ">" (OpenCV reads no empty tags).
@@ -130,9 +132,11 @@ void CheckLineEnds(const std::string& text, const std::string& path) {
 // after "..." only a new "---" may follow: otherwise OpenCV can loop forever
 // (reference_curve/opencv_yaml_marker_content_hang, opencv_yaml_after_document_end_hang).
 void CheckYamlMarkup(const std::string& text, const std::string& path, std::size_t start) {
-  static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t]*(\r?\n|$))");
-  if (!std::regex_search(text.begin() + static_cast<long>(start), text.end(), kDirective,
-                         std::regex_constants::match_continuous)) {
+  static const std::regex kDirective(R"(%YAML[: ]1\.[0-9]+[ \t\r]*)");
+  const std::size_t line_end = std::min(text.find('\n', start), text.size());
+  if (line_end - start > 256 ||
+      !std::regex_match(text.begin() + static_cast<long>(start),
+                        text.begin() + static_cast<long>(line_end), kDirective)) {
     throw InputError(path + ": not valid YAML (a malformed %YAML directive)");
   }
   const auto fail = [&](std::size_t at, const std::string& problem) {

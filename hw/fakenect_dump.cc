@@ -49,7 +49,8 @@ FakenectDumpSummary CheckFakenectDump(const std::string& dump) {
   for (std::string line; std::getline(index, line) && !line.empty();) {
     const std::string where = index_path + ": line " + std::to_string(++line_number);
     std::smatch m;
-    if (!std::regex_match(line, m, kName)) {
+    // std::regex recurses once a character: a record name is a file name, at most 255.
+    if (line.size() > 255 || !std::regex_match(line, m, kName)) {
       throw InputError(where + ": not a fakenect record name (TYPE-WALLTIME-TIMESTAMP.EXT)");
     }
     const double walltime = std::stod(m[2].str());

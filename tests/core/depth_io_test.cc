@@ -450,6 +450,14 @@ TEST_F(DepthIo, StorageFilesThatCrashOpenCvAreRefusedInOneLine) {
   ExpectInputError([&] { ReadIntrinsics(cr); }, "line 1 ends in a carriage return without");
   ExpectInputError([&] { ReadIntrinsics(marker); }, "line 2: content after the document marker");
   ExpectInputError([&] { ReadIntrinsics(ended); }, "line 4: content after the document end");
+  // A megabyte of declaration or directive is refused, not matched by a recursive std::regex.
+  std::string long_declaration = "<?xml";
+  for (int i = 0; i < 200000; ++i) long_declaration += " a=\"\"";
+  ExpectInputError([&] { ReadIntrinsics(write("long.xml", long_declaration + "?>\n<a></a>\n")); },
+                   "a malformed <?xml ...?> declaration");
+  ExpectInputError(
+      [&] { ReadIntrinsics(write("long.yaml", "%YAML:1.0" + std::string(1 << 20, ' ') + "\n")); },
+      "a malformed %YAML directive");
   // A document end followed by a new document, blank lines or comments is fine.
   const std::string documents = write("documents.yaml",
                                       "%YAML:1.0\n---\nfx: 572.\nfy: 570.\ncx: 319.5\ncy: 239.5\n"

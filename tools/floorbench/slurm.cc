@@ -135,11 +135,12 @@ bool OnPath(const std::string& program) {
 void SlurmOptions::Check() const {
   // sbatch's forms: minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS.
   static const std::regex kTime(R"(\d+(:\d+){0,2}|\d+-\d+(:\d+){0,2}|UNLIMITED|INFINITE)");
-  if (!time.empty() && !std::regex_match(time, kTime)) {
+  // std::regex recurses once a character: long strings are refused before it sees them.
+  if (!time.empty() && (time.size() > 64 || !std::regex_match(time, kTime))) {
     throw OptionError("time", "'" + time + "' is none of minutes, MM:SS, HH:MM:SS, D-HH[:MM[:SS]]");
   }
   static const std::regex kPartition(R"([A-Za-z0-9_.,-]+)");
-  if (!partition.empty() && !std::regex_match(partition, kPartition)) {
+  if (!partition.empty() && (partition.size() > 256 || !std::regex_match(partition, kPartition))) {
     throw OptionError("partition", "'" + partition + "' is not a partition name");
   }
 }
