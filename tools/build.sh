@@ -8,7 +8,7 @@
 #   test      what CI runs (.ci/run): build/ without tests or benchmarks, a smoke run of its binary
 #             (floorbench demo), then every test under ASan + UBSan (build-asan/), each fuzz
 #             harness for 2 s, the threaded tests that need no CLI under TSan (tools/sanitize.sh
-#             ci); under 20 min on 2 cores
+#             ci); about 21 min on 2 cores
 #   suite     build/ with the tests, then every test in it (the Release suite, 90 s once built)
 #   sanitize  every test under ASan + UBSan, every threaded test under TSan, each fuzz harness
 #             for a few seconds (tools/sanitize.sh all)
