@@ -7,7 +7,7 @@
 #   bash tools/sanitize.sh fuzz [NAME|all] [S]  each libFuzzer harness S seconds (default 60) from
 #                                               its seeds (build-asan/); tools/fuzz.sh is this
 #   bash tools/sanitize.sh ci                   asan, every harness for 2 s with a fixed seed, tsan sim
-#                                               (tools/build.sh test runs it after the Release suite)
+#                                               (what tools/build.sh test runs after the Release build)
 #   bash tools/sanitize.sh all                  asan, tsan, then every harness for 4 s (tools/build.sh
 #                                               sanitize)
 # Exit 1 on a failed test, a sanitizer report, or a fuzzer's crash, leak or timeout (with the
@@ -71,7 +71,7 @@ run_ci() {
   configure_asan
   cmake --build "$asan" -j"$jobs"
   local log=$asan/tsan_build.log status=0
-  nice -n 19 bash "$0" tsan-build-sim >"$log" 2>&1 &
+  nice -n 19 bash "$root/tools/sanitize.sh" tsan-build-sim >"$log" 2>&1 &
   local pid=$!
   trap 'kill $pid 2>/dev/null || true' EXIT
   ctest --test-dir "$asan" --output-on-failure -j"$jobs" --timeout 900 || status=1
