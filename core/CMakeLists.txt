@@ -5,6 +5,6 @@ floorbench_add_library(floorbench_core
     types.cc vdisparity.cc
     ground_homography.cc ground_mask.cc homography_search.cc mono_detector.cc mono_evaluation.cc
     mono_features.cc r1_calibration.cc kinect_raw.cc
-  DEPS Eigen3::Eigen Ceres::ceres ${OpenCV_LIBS})
+  DEPS Eigen3::Eigen Ceres::ceres ${FLOORBENCH_OPENCV_LIBS})
 floorbench_hot_code(floorbench_core READERS depth_io.cc image_io.cc kinect_raw.cc storage_file.cc)
 target_include_directories(floorbench_core PUBLIC ${OpenCV_INCLUDE_DIRS})

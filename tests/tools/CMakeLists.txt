@@ -39,7 +39,7 @@ target_compile_definitions(test_tools_set_cli PRIVATE FLOORBENCH_BIN="$<TARGET_F
 add_dependencies(test_tools_set_cli floorbench)
 # The monocular detector's commands: calibrate-r1, homography (pair, video, dataset), experiment.
 floorbench_add_test(tools homography_cli SOURCES homography_cli_test.cc
-  DEPS floorbench_cli floorbench_core nlohmann_json::nlohmann_json)
+  DEPS floorbench_cli floorbench_core nlohmann_json::nlohmann_json opencv_videoio)
 target_compile_definitions(test_tools_homography_cli PRIVATE FLOORBENCH_BIN="$<TARGET_FILE:floorbench>"
   FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(test_tools_homography_cli floorbench)

@@ -67,6 +67,22 @@ TEST_F(LiveCliTest, TheSimulatorLiveRecordsARunThatPlaysBackToTheSameLabels) {
   EXPECT_TRUE(SameImages(Path("live_labels"), Path("play_labels")));
 }
 
+// --show without a reachable display runs on without a window and says why: Qt would abort.
+TEST_F(LiveCliTest, ShowWithoutADisplayRunsWithoutAWindow) {
+  const std::string args = " live --source sim:dataset1 --frames 2 --method a2 --show";
+  const test::Outcome silent =
+      test::RunCommand(std::string("DISPLAY=:4242 ") + FLOORBENCH_BIN, args, dir_.string());
+  ASSERT_EQ(silent.code, 0) << silent.err;
+  EXPECT_EQ(Lines(silent.out).size(), 2u);
+  EXPECT_NE(silent.err.find("--show: display :4242 does not answer"), std::string::npos)
+      << silent.err;
+  const test::Outcome none = test::RunCommand(
+      std::string("env -u DISPLAY -u WAYLAND_DISPLAY ") + FLOORBENCH_BIN, args, dir_.string());
+  ASSERT_EQ(none.code, 0) << none.err;
+  EXPECT_EQ(Lines(none.out).size(), 2u);
+  EXPECT_NE(none.err.find("--show: no display (DISPLAY unset)"), std::string::npos) << none.err;
+}
+
 // Starts `live ARGS` in the background, waits (at most 60 s) for its first JSON line, then sends
 // it `signal`, as Ctrl-C or a process manager would mid-run.
 test::Outcome SignalledRun(const std::string& dir, const std::string& args,

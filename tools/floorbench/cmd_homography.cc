@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +19,7 @@
 #include "tools/floorbench/detector_flags.h"
 #include "tools/floorbench/evaluate_pairs.h"
 #include "tools/floorbench/mono_overlay.h"
+#include "tools/floorbench/opencv_gui.h"
 #include "tools/floorbench/progress.h"
 #include "tools/floorbench/staged_folder.h"
 
@@ -174,7 +174,7 @@ class QuietOpenCv {
   cv::utils::logging::LogLevel level_;
 };
 
-cv::VideoCapture OpenVideo(const std::string& path) {
+std::unique_ptr<VideoReader> OpenVideo(const std::string& path) {
   // An image pattern (frames/%06d.png) names no file: its folder must be there.
   const bool pattern = path.find('%') != std::string::npos;
   if (pattern) {
@@ -185,43 +185,34 @@ cv::VideoCapture OpenVideo(const std::string& path) {
   } else if (!fs::is_regular_file(path)) {
     throw InputError(path + ": file not found");
   }
-  // FFmpeg for files, its MJPEG fallback, OpenCV's reader for patterns.
-  cv::VideoCapture capture;
-  for (const int api : pattern ? std::vector<int>{cv::CAP_IMAGES}
-                               : std::vector<int>{cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG}) {
-    try {
-      if (capture.open(path, api)) break;
-    } catch (const cv::Exception&) {
-      capture.release();
-    }
-  }
-  if (!capture.isOpened()) {
+  std::unique_ptr<VideoReader> video = OpenCvGui().open_video(path, pattern);
+  if (video == nullptr) {
     throw InputError(path +
                      ": cannot be opened as a video (a file FFmpeg reads, or an image pattern "
                      "such as frames/%06d.png)");
   }
-  return capture;
+  return video;
 }
 
 // The next frame `stride` on, or an empty image at the end.
-cv::Mat NextFrame(cv::VideoCapture* capture, int stride) {
+cv::Mat NextFrame(VideoReader* video, int stride) {
   for (int i = 1; i < stride; ++i) {
-    if (!capture->grab()) return {};
+    if (!video->Grab()) return {};
   }
   cv::Mat frame;
-  if (!capture->read(frame)) return {};
-  return frame.clone();  // the capture may reuse its buffer
+  if (!video->Read(&frame)) return {};
+  return frame.clone();  // the reader may reuse its buffer
 }
 
 int RunVideo(const HomographyArgs& a) {
   const Configured c = Configure(a);
   const QuietOpenCv quiet;
-  cv::VideoCapture capture = OpenVideo(a.video);
+  const std::unique_ptr<VideoReader> video = OpenVideo(a.video);
   const int stride = a.stride.value_or(1), max_pairs = a.max_pairs.value_or(0);
-  cv::Mat first = NextFrame(&capture, 1);
+  cv::Mat first = NextFrame(video.get(), 1);
   if (first.empty()) throw InputError(a.video + ": no frame could be read");
   const CameraIntrinsics k = SizedIntrinsics(a.intrinsics, first, a.video + " frame 0");
-  const double count = capture.get(cv::CAP_PROP_FRAME_COUNT);
+  const double count = video->FrameCount();
   int total = count >= 1 ? static_cast<int>((count - 1) / stride) : 0;  // 0: unknown
   if (max_pairs > 0 && (total == 0 || total > max_pairs)) total = max_pairs;
   StagedFolder folder(a.out);
@@ -231,7 +222,7 @@ int RunVideo(const HomographyArgs& a) {
   std::vector<std::string> lines;
   int index = 0, failed = 0;
   while (max_pairs == 0 || static_cast<int>(lines.size()) < max_pairs) {
-    const cv::Mat second = NextFrame(&capture, stride);
+    const cv::Mat second = NextFrame(video.get(), stride);
     if (second.empty()) break;
     if (second.size() != first.size()) {
       throw InputError(a.video + ": frame " + std::to_string(index + stride) +

@@ -10,13 +10,13 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "core/depth_io.h"
 #include "core/overlay.h"
 #include "hw/recorder.h"
+#include "tools/floorbench/opencv_gui.h"
 
 namespace floorbench::cli {
 namespace {
@@ -126,7 +126,7 @@ class LiveRun {
         detector_(detector),
         options_(options),
         terminal_(::isatty(STDOUT_FILENO) != 0),
-        window_("floorbench live: " + source.Info().name) {}
+        title_("floorbench live: " + source.Info().name) {}
 
   // Checks a frame against the intrinsics before anything is written, then starts the outputs.
   void Start(const hw::Frame* first) {
@@ -137,10 +137,14 @@ class LiveRun {
       fs::create_directories(options_.labels, ec);
       if (ec) throw InputError(options_.labels + ": cannot create: " + ec.message());
     }
-    show_ = options_.show && HasDisplay();
-    if (options_.show && !show_) {
-      std::fprintf(stderr,
-                   "floorbench: --show: no display (DISPLAY unset); running without a window\n");
+    if (!options_.show) return;
+    if (HasDisplay()) window_ = OpenCvGui().open_window(title_);
+    if (!window_) {
+      const char* display = std::getenv("DISPLAY");
+      std::fprintf(stderr, "floorbench: --show: %s; running without a window\n",
+                   display != nullptr
+                       ? ("display " + std::string(display) + " does not answer").c_str()
+                       : "no display (DISPLAY unset)");
     }
   }
 
@@ -161,7 +165,7 @@ class LiveRun {
     } else {
       std::cout << line.dump() << '\n' << std::flush;
     }
-    if (show_) Show(depth, run.result().labels, line);
+    if (window_) Show(depth, run.result().labels, line);
   }
 
   // Closes every output, whatever ended the run: `end` goes into the recording.
@@ -169,8 +173,7 @@ class LiveRun {
     if (terminal_ && summary_.frames > 0) std::fputc('\n', stdout);
     if (!options_.record_oni.empty()) source_.StopOniRecording();
     if (recorder_) recorder_->Close(end);
-    if (show_) cv::destroyWindow(window_);
-    show_ = false;
+    window_.reset();
   }
 
   LiveSummary& summary() { return summary_; }
@@ -187,9 +190,7 @@ class LiveRun {
   }
 
   void Show(const DepthImage& depth, const LabelImage& labels, const nlohmann::json& line) {
-    if (summary_.frames == 1) cv::namedWindow(window_, cv::WINDOW_AUTOSIZE | cv::WINDOW_GUI_NORMAL);
-    cv::imshow(window_, ShownFrame(depth, labels, line));
-    const int key = cv::waitKey(1);
+    const int key = window_->Show(ShownFrame(depth, labels, line));
     if (key == 'q' || key == 27) g_interrupted = 1;
   }
 
@@ -197,8 +198,8 @@ class LiveRun {
   const ConfiguredDetector& detector_;
   const LiveOptions& options_;
   bool terminal_;
-  bool show_ = false;
-  std::string window_;
+  std::string title_;
+  std::unique_ptr<PreviewWindow> window_;
   std::optional<hw::FolderRecorder> recorder_;
   RateMeter rate_;
   LiveSummary summary_;
