@@ -365,11 +365,13 @@ class OpenNI2Source : public DepthSource {
     return mm;
   }
 
-  // The colour frame nearest in time to the depth frame, waiting briefly for the one after it.
+  // The colour frame nearest in time to the depth frame, waiting briefly for the one after it:
+  // two frame periods from a device; from a file, whose player thread a loaded machine may hold
+  // up for longer, 2 s (a recording has that frame).
   cv::Mat3b ColourAt(std::uint64_t depth_us) {
     openni::VideoStream* streams[] = {&colour_};
-    const auto deadline =
-        Clock::now() + std::chrono::milliseconds(static_cast<int>(2000 / std::max(1.0, info_.fps)));
+    const int wait_ms = file_ ? 2000 : static_cast<int>(2000 / std::max(1.0, info_.fps));
+    const auto deadline = Clock::now() + std::chrono::milliseconds(wait_ms);
     while (!colour_frame_.isValid() || colour_frame_.getTimestamp() < depth_us) {
       const auto left =
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());

@@ -5,10 +5,9 @@
 #   demo      build/ without the tests, then the main job: the depth paper's experiments on 60-frame
 #             versions of the recipe datasets (render, every detector, scores, figures), about
 #             2 min on 2 cores; report in paper_report/
-#   test      what CI runs (.ci/run): build/ without tests or benchmarks, a smoke run of its binary
-#             (floorbench demo), then every test under ASan + UBSan (build-asan/), each fuzz
-#             harness for 2 s, the threaded tests that need no CLI under TSan (tools/sanitize.sh
-#             ci); about 21 min on 2 cores
+#   test      what CI runs (.ci/run): every test under ASan + UBSan with clang (build-asan/),
+#             each fuzz harness for 2 s, the threaded tests under TSan with GCC (build-tsan/, the
+#             CLI included): tools/sanitize.sh ci; about 19 min on 2 cores
 #   suite     build/ with the tests, then every test in it (the Release suite, 90 s once built)
 #   sanitize  every test under ASan + UBSan, every threaded test under TSan, each fuzz harness
 #             for a few seconds (tools/sanitize.sh all)
@@ -24,13 +23,7 @@ release() {
 }
 case "${1:-}" in
   demo) release OFF && build/bin/floorbench experiment paper --frames 60 --out paper_report ;;
-  test)
-    release OFF OFF  # CI's 20 minutes: the benchmarks build with the other modes
-    smoke=$(mktemp -d)
-    build/bin/floorbench demo --out "$smoke/demo_out" >/dev/null
-    rm -rf "$smoke"
-    bash tools/sanitize.sh ci
-    ;;
+  test) bash tools/sanitize.sh ci ;;
   suite)
     release ON
     ctest --test-dir build --output-on-failure -j "$(nproc)"

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# Hostile input and races (docs/architecture.md, "Fuzzing and sanitizers"), with clang:
-#   bash tools/sanitize.sh asan                 the whole test suite under ASan + UBSan (build-asan/)
-#   bash tools/sanitize.sh tsan [sim]           the tests that use threads under TSan (build-tsan/);
-#                                               sim: all but the CLI's (eval, sweep), whose build
-#                                               needs no CLI (what CI runs)
+# Hostile input and races (docs/architecture.md, "Fuzzing and sanitizers"):
+#   bash tools/sanitize.sh asan                 the whole test suite under ASan + UBSan, with clang
+#                                               (build-asan/)
+#   bash tools/sanitize.sh tsan                 the tests that use threads under TSan, with GCC
+#                                               (build-tsan/, the CLI included)
 #   bash tools/sanitize.sh fuzz [NAME|all] [S]  each libFuzzer harness S seconds (default 60) from
 #                                               its seeds (build-asan/); tools/fuzz.sh is this
-#   bash tools/sanitize.sh ci                   asan, every harness for 2 s with a fixed seed, tsan sim
-#                                               (what tools/build.sh test runs after the Release build)
+#   bash tools/sanitize.sh ci                   asan, every harness for 2 s with a fixed seed, tsan
+#                                               (what tools/build.sh test and so CI run)
 #   bash tools/sanitize.sh all                  asan, tsan, then every harness for 4 s (tools/build.sh
 #                                               sanitize)
 # Exit 1 on a failed test, a sanitizer report, or a fuzzer's crash, leak or timeout (with the
@@ -42,47 +42,34 @@ run_asan() {
 }
 
 # The tests whose code runs threads: TBB tiles of the ray caster and RGB camera, the parallel
-# evaluation and sweep loops with their progress bar, the OpenNI2 device's frame thread.
+# evaluation and sweep loops with their progress bar, the OpenNI2 device's frame thread. Built
+# with GCC, the compiler the README's commands build with, so CI compiles every file with it too.
 tsan_tests=(sim/raycaster sim/rgb sim/dataset tools/eval_cli tools/sweep_cli hw/openni2)
-# tsan_build [sim]: configure build-tsan/ and build what the tests need (sim: no CLI).
 tsan_build() {
-  local targets=(floorbench_openni2_driver) t
-  if [ "${1:-}" != sim ]; then targets+=(floorbench); fi
-  CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Sanitize \
-    -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DFLOORBENCH_TSAN=ON -DFLOORBENCH_NATIVE=OFF \
+  local targets=(floorbench floorbench_openni2_driver) t
+  for t in "${tsan_tests[@]}"; do targets+=("test_${t//\//_}"); done
+  # A tree another compiler configured (clang, before): CMake would drop these options with it.
+  if [ -f build-tsan/CMakeCache.txt ] &&
+    ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*g++$' build-tsan/CMakeCache.txt; then
+    rm -rf build-tsan
+  fi
+  CC=gcc CXX=g++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Sanitize \
+    -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" -DFLOORBENCH_TSAN=ON -DFLOORBENCH_NATIVE=OFF \
     -DFLOORBENCH_BUILD_BENCHMARKS=OFF >/dev/null
-  for t in $(tsan_list "${1:-}"); do targets+=("test_${t//\//_}"); done
   cmake --build build-tsan -j"$jobs" --target "${targets[@]}"
 }
-tsan_list() {
-  if [ "${1:-}" = sim ]; then echo sim/raycaster sim/rgb sim/dataset hw/openni2; else
-    echo "${tsan_tests[@]}"; fi
-}
 run_tsan() {
-  tsan_build "${1:-}"
+  tsan_build
   local regex
-  regex="^($(tsan_list "${1:-}" | tr ' ' '|'))\$"
+  regex="^($(echo "${tsan_tests[@]}" | tr ' ' '|'))\$"
   ctest --test-dir build-tsan --output-on-failure -j"$jobs" --timeout 900 -R "$regex"
 }
 
-# CI: the ASan tree and suite, the fuzzers, the TSan tests that need no CLI. The TSan tree builds
-# at the lowest priority meanwhile, on the cores the suite leaves idle while its tests wait.
+# CI: the ASan tree and suite, the fuzzers, then the TSan tree and its tests.
 run_ci() {
-  configure_asan
-  cmake --build "$asan" -j"$jobs"
-  local log=$asan/tsan_build.log status=0
-  nice -n 19 bash "$root/tools/sanitize.sh" tsan-build-sim >"$log" 2>&1 &
-  local pid=$!
-  trap 'kill $pid 2>/dev/null || true' EXIT
-  ctest --test-dir "$asan" --output-on-failure -j"$jobs" --timeout 900 || status=1
-  if [ $status -eq 0 ]; then FLOORBENCH_FUZZ_SEED=1 run_fuzz all 2 || status=1; fi
-  if [ $status -ne 0 ]; then return 1; fi
-  if ! wait $pid; then
-    cat "$log" >&2
-    return 1
-  fi
-  trap - EXIT
-  run_tsan sim
+  run_asan
+  FLOORBENCH_FUZZ_SEED=1 run_fuzz all 2
+  run_tsan
 }
 
 # One harness for `seconds`: its corpus starts from its seeds (tests/fuzz/seeds.cc) and the kept
@@ -159,10 +146,9 @@ run_fuzz() {
 
 case "${1:-}" in
   asan) run_asan ;;
-  tsan) run_tsan "${2:-}" ;;
+  tsan) run_tsan ;;
   fuzz) shift; run_fuzz "$@" ;;
   ci) run_ci ;;
-  tsan-build-sim) tsan_build sim ;;
   all) run_asan && run_tsan && run_fuzz all "${FLOORBENCH_FUZZ_SECONDS:-4}" ;;
-  *) sed -n 2,14p "$0" >&2; exit 2 ;;
+  *) sed -n 2,15p "$0" >&2; exit 2 ;;
 esac

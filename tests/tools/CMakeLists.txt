@@ -68,3 +68,12 @@ add_test(NAME tools/live_openni2_cli COMMAND ${PROJECT_SOURCE_DIR}/tests/hw/with
   ${CMAKE_BINARY_DIR}/lib/OpenNI2/OpenNI.ini $<TARGET_FILE:test_tools_live_openni2_cli>)
 set_tests_properties(tools/live_openni2_cli PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 floorbench_without_leak_check(tools/live_cli tools/live_openni2_cli)
+# Under TSan (tools/sanitize.sh tsan): the cases that run the parallel evaluation and sweep loops
+# with their progress bar, not the ones that only refuse bad input or run the same loops dozens
+# of times over (a whole experiment); with them, these two took 290 s at TSan's speed.
+if(FLOORBENCH_TSAN)
+  set_property(TEST tools/eval_cli APPEND PROPERTY ENVIRONMENT
+    "GTEST_FILTER=-*OnePassEqualsRunningEveryThreshold:*BadInputs:*Experiment*")
+  set_property(TEST tools/sweep_cli APPEND PROPERTY ENVIRONMENT
+    "GTEST_FILTER=-*Refuses*:*SlurmSubmission*")
+endif()
