@@ -57,11 +57,13 @@ function(floorbench_add_benchmark name)
   target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
 endfunction()
 
-# floorbench_without_leak_check(TEST ...): under FLOORBENCH_SANITIZE, LeakSanitizer is off for
-# these tests. OpenNI2 unloads its drivers before LeakSanitizer reports, so the allocations they
-# never free have no stack left to suppress by; the rest of ASan stays on.
-function(floorbench_without_leak_check)
+# floorbench_keep_drivers_loaded(TEST ...): under FLOORBENCH_SANITIZE, these tests (which load
+# OpenNI2's drivers) run with tests/sanitizers/keep_drivers_loaded.cc preloaded, so that the
+# drivers stay mapped until LeakSanitizer reports and their leaks can be named.
+function(floorbench_keep_drivers_loaded)
   if(FLOORBENCH_SANITIZE)
-    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT ASAN_OPTIONS=detect_leaks=0)
+    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT
+      "LD_PRELOAD=$<TARGET_FILE:floorbench_keep_drivers_loaded>"
+      "FLOORBENCH_KEEP_LOADED=${CMAKE_BINARY_DIR}/lib/OpenNI2/Drivers")
   endif()
 endfunction()

@@ -14,6 +14,13 @@ floorbench_test_flags(floorbench_test_pch)
 set_target_properties(floorbench_test_pch PROPERTIES UNITY_BUILD OFF
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+if(FLOORBENCH_SANITIZE)
+  add_library(floorbench_keep_drivers_loaded SHARED sanitizers/keep_drivers_loaded.cc)
+  target_link_libraries(floorbench_keep_drivers_loaded PRIVATE ${CMAKE_DL_LIBS})
+  # Uninstrumented: it is preloaded into the shell and unshare that start a test too.
+  target_compile_options(floorbench_keep_drivers_loaded PRIVATE -fno-sanitize=all)
+  target_link_options(floorbench_keep_drivers_loaded PRIVATE -fno-sanitize=all)
+endif()
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(hw)

@@ -23,4 +23,10 @@ set_tests_properties(hw/freenect PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${FREEN
 # The real libfreenect with no Kinect plugged in.
 floorbench_add_test(hw freenect_no_device SOURCES freenect_no_device_test.cc DEPS floorbench_hw)
 target_compile_definitions(test_hw_folder_source PRIVATE FLOORBENCH_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
-floorbench_without_leak_check(hw/openni2 hw/openni2_no_device)
+floorbench_keep_drivers_loaded(hw/openni2 hw/openni2_no_device)
+# Under TSan: every case drives the device's frame thread; the one left out renders a recipe
+# frame by frame in that thread, which takes most of a minute at TSan's speed.
+if(FLOORBENCH_TSAN)
+  set_property(TEST hw/openni2 APPEND PROPERTY ENVIRONMENT
+    "GTEST_FILTER=-*LiveRecipeEqualsTheDataset")
+endif()

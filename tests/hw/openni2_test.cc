@@ -180,8 +180,13 @@ TEST(OpenNI2SimTest, AnyDeviceIsTheOneTheEnvironmentNames) {
 TEST(OpenNI2SimTest, RecordsAnOniThatPlaysBackBitForBit) {
   const std::string oni = SimDataset::Dir() + "/capture.oni";
   std::vector<Frame> served;
+  // 10 fps: a depth frame waits two frame periods for its colour frame, and at 30 fps a loaded
+  // machine (the TSan build beside other tests) renders some colour frames later than 67 ms.
+  constexpr int kFps = 10;
   {
-    auto source = OpenOpenNI2(Uri(), {});
+    SourceOptions options;
+    options.fps = kFps;
+    auto source = OpenOpenNI2(Uri(",fps=" + std::to_string(kFps)), options);
     ReadFrames(*source, 2);
     source->StartOniRecording(oni);
     served = ReadFrames(*source, 10);
@@ -217,7 +222,7 @@ TEST(OpenNI2SimTest, RecordsAnOniThatPlaysBackBitForBit) {
     EXPECT_TRUE(test::SameImage(played[j].depth_mm, SimDataset::Depth(k - 1)));
     EXPECT_TRUE(test::SameImage(played[j].colour, SimDataset::Colour(k - 1)));
     // Recorded timestamps start at 0 and keep the device clock's steps.
-    EXPECT_NEAR(played[j].timestamp_s, (k - k0) / 30.0, 2e-6);
+    EXPECT_NEAR(played[j].timestamp_s, (k - k0) / static_cast<double>(kFps), 2e-6);
     if (j > 0) {
       EXPECT_GT(played[j].timestamp_s, played[j - 1].timestamp_s);
     }

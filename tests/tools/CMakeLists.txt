@@ -67,7 +67,7 @@ add_dependencies(test_tools_live_openni2_cli floorbench floorbench_openni2_drive
 add_test(NAME tools/live_openni2_cli COMMAND ${PROJECT_SOURCE_DIR}/tests/hw/with_sim_openni2.sh
   ${CMAKE_BINARY_DIR}/lib/OpenNI2/OpenNI.ini $<TARGET_FILE:test_tools_live_openni2_cli>)
 set_tests_properties(tools/live_openni2_cli PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
-floorbench_without_leak_check(tools/live_cli tools/live_openni2_cli)
+floorbench_keep_drivers_loaded(tools/live_cli tools/live_openni2_cli)
 # Under TSan (tools/sanitize.sh tsan): the cases that run the parallel evaluation and sweep loops
 # with their progress bar, not the ones that only refuse bad input or run the same loops dozens
 # of times over (a whole experiment); with them, these two took 290 s at TSan's speed.
