@@ -23,10 +23,14 @@ function(floorbench_hot_code target)
 endfunction()
 
 # floorbench_test_flags(TARGET): a test's own code is not fuzzed, so it has no libFuzzer coverage,
-# which builds and runs faster (the libraries it tests keep theirs).
+# and in the sanitizer trees it is not optimised: a test compiles in half the time (CI builds about
+# 60), while the libraries it tests, where the time goes, keep -O1.
 function(floorbench_test_flags target)
   if(FLOORBENCH_FUZZ AND FLOORBENCH_FUZZ_COVERAGE)
     target_compile_options(${target} PRIVATE -fno-sanitize=fuzzer-no-link)
+  endif()
+  if(FLOORBENCH_SANITIZE OR FLOORBENCH_TSAN)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:-O0>)
   endif()
 endfunction()
 
