@@ -64,7 +64,7 @@ CameraIntrinsics ScaledIntrinsics(const CameraIntrinsics& k, double scale) {
 }
 
 CameraIntrinsics ReadIntrinsics(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
+  if (!PathExists(path)) throw InputError(path + ": file not found");
   cv::FileStorage fs = OpenStorageFile(path, "OpenCV YAML/XML/JSON");
   CameraIntrinsics k;
   auto number = [&](const cv::FileNode& node, const std::string& key) {

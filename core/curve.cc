@@ -280,7 +280,7 @@ void WriteReferenceCurve(const ReferenceCurve& ref, const std::string& path) {
 }
 
 ReferenceCurve ReadReferenceCurve(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
+  if (!PathExists(path)) throw InputError(path + ": file not found");
   cv::FileStorage fs = OpenStorageFile(path, "a reference curve (JSON/YAML)");
   ReferenceCurve ref;
   auto number = [&](const char* key) {

@@ -37,8 +37,8 @@ namespace {
 
 // The file checks every depth reader makes, and the decoded image.
 cv::Mat ReadDepthRaw(const std::string& path, std::string* ext) {
-  if (!fs::exists(path)) throw InputError(path + ": file not found");
-  if (!fs::is_regular_file(path)) throw InputError(path + ": not a regular file");
+  if (!PathExists(path)) throw InputError(path + ": file not found");
+  if (!IsRegularFile(path)) throw InputError(path + ": not a regular file");
   *ext = AsciiLower(fs::path(path).extension().string());
   if (*ext != ".png" && *ext != ".exr") {
     throw InputError(path + ": unsupported depth format (use 16-bit PNG or float32 EXR)");
@@ -85,7 +85,7 @@ cv::Mat1w ReadDepthCounts(const std::string& path) {
 }
 
 LabelImage ReadLabels(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw InputError(path + ": label image not found");
+  if (!IsRegularFile(path)) throw InputError(path + ": label image not found");
   const cv::Mat raw = ReadImage(path);
   if (raw.type() != CV_8UC1) throw InputError(path + ": labels must be an 8-bit, 1-channel PNG");
   double max_value = 0;
@@ -201,7 +201,7 @@ void WriteTextsAtomic(const std::vector<std::pair<std::string, std::string>>& fi
 }
 
 bool IsTumFolder(const std::string& folder) {
-  return fs::is_regular_file(fs::path(folder) / "depth.txt");
+  return IsRegularFile(fs::path(folder) / "depth.txt");
 }
 
 // TUM RGB-D's lists: "timestamp filename" lines, '#' comments, names relative to the folder.
@@ -279,7 +279,7 @@ std::vector<FramePair> AssociateTumFrames(const std::string& folder, double max_
 }
 
 std::vector<std::string> ListDepthFrames(const std::string& folder) {
-  if (!fs::is_directory(folder)) throw InputError(folder + ": not a folder");
+  if (!IsFolder(folder)) throw InputError(folder + ": not a folder");
   if (IsTumFolder(folder)) {
     std::vector<std::string> frames;
     for (TimedFrame& f : ReadTumList(folder, "depth.txt")) frames.push_back(std::move(f.path));

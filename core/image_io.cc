@@ -140,8 +140,8 @@ cv::Mat DecodeQuietly(const std::string& path, int flags) {
 }  // namespace
 
 cv::Mat ReadImage(const std::string& path, int flags) {
-  if (!fs::exists(path)) throw InputError(path + ": file not found");
-  if (!fs::is_regular_file(path)) throw InputError(path + ": not a regular file");
+  if (!PathExists(path)) throw InputError(path + ": file not found");
+  if (!IsRegularFile(path)) throw InputError(path + ": not a regular file");
   const std::string ext = AsciiLower(fs::path(path).extension().string());
   Format format;
   if (ext == ".png") {

@@ -230,7 +230,7 @@ Sequence ReadSequence(const std::string& path) {
 
 std::optional<CameraIntrinsics> SequenceColourCamera(const Sequence& sequence,
                                                      const std::string& folder) {
-  if (!std::filesystem::is_directory(std::filesystem::path(folder) / "rgb")) return std::nullopt;
+  if (!IsFolder(std::filesystem::path(folder) / "rgb")) return std::nullopt;
   std::optional<CameraIntrinsics> camera;
   for (const SequenceShot& shot : sequence.shots) {
     if (!shot.rgb_camera || shot.rgb_camera->grey) return std::nullopt;

@@ -26,7 +26,7 @@ std::string ParseProblem(const cv::Exception& e, const std::string& path) {
 }  // namespace
 
 void CheckTextFile(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": file not found");
+  if (!IsRegularFile(path)) throw InputError(path + ": file not found");
   if (std::filesystem::file_size(path) == 0) throw InputError(path + ": empty file");
   std::ifstream in(path, std::ios::binary);
   char buffer[4096];

@@ -82,4 +82,12 @@ std::string OneLine(const std::string& message) {
 
 InputError::InputError(const std::string& message) : std::runtime_error(OneLine(message)) {}
 
+std::filesystem::file_type PathType(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (status.type() == std::filesystem::file_type::not_found) return status.type();
+  if (ec) throw InputError(path.string() + ": " + ec.message());
+  return status.type();
+}
+
 }  // namespace floorbench

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 #include <opencv2/core.hpp>
@@ -65,6 +66,21 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& message);
   explicit InputError(const char* message) : InputError(std::string(message)) {}
 };
+
+// What is at `path`: std::filesystem::file_type::not_found when nothing is. Throws InputError
+// "PATH: REASON" when the name cannot even be looked up (longer than the file system allows, a
+// folder on the way not readable), which std::filesystem's throwing calls report as a
+// filesystem_error; every reader of a user's path asks through these.
+std::filesystem::file_type PathType(const std::filesystem::path& path);
+inline bool PathExists(const std::filesystem::path& path) {
+  return PathType(path) != std::filesystem::file_type::not_found;
+}
+inline bool IsRegularFile(const std::filesystem::path& path) {
+  return PathType(path) == std::filesystem::file_type::regular;
+}
+inline bool IsFolder(const std::filesystem::path& path) {
+  return PathType(path) == std::filesystem::file_type::directory;
+}
 
 // What every Options::Check() throws: the offending field's key and the problem, never where the
 // value came from. The boundary that read the value (a file, a JSON path, a flag) names it, with

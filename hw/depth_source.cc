@@ -35,7 +35,7 @@ std::unique_ptr<DepthSource> OpenSource(const std::string& spec, const SourceOpt
     return OpenFreenect(index, options);
   }
   if (spec.size() > 4 && spec.ends_with(".oni")) return OpenOniFile(spec, options);
-  if (std::filesystem::is_directory(spec)) return OpenFolder(spec, options);
+  if (IsFolder(spec)) return OpenFolder(spec, options);
   throw InputError(spec +
                    ": not a source; use openni2[:URI], oni:FILE, freenect[:N], dataset:DIR "
                    "or sim:RECIPE");

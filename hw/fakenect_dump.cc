@@ -40,7 +40,7 @@ void CheckFrameFile(const fs::path& file, std::uintmax_t frame_bytes) {
 FakenectDumpSummary CheckFakenectDump(const std::string& dump) {
   const fs::path root(dump);
   const std::string index_path = (root / "INDEX.txt").string();
-  if (!fs::is_regular_file(root / "INDEX.txt")) throw InputError(index_path + ": not found");
+  if (!IsRegularFile(root / "INDEX.txt")) throw InputError(index_path + ": not found");
   std::ifstream index(index_path, std::ios::binary);
   static const std::regex kName(R"(([dra])-([0-9]+(\.[0-9]*)?)-([0-9]{1,10})[.-][A-Za-z0-9_.-]+)");
   FakenectDumpSummary summary;
@@ -64,8 +64,7 @@ FakenectDumpSummary CheckFakenectDump(const std::string& dump) {
     if (summary.records == 0) first = walltime;
     previous = walltime;
     const fs::path file = root / line;
-    if (!fs::is_regular_file(file))
-      throw InputError(where + ": lists " + line + ", which is missing");
+    if (!IsRegularFile(file)) throw InputError(where + ": lists " + line + ", which is missing");
     if (m[1] == "d") CheckFrameFile(file, kDepthBytes), ++summary.depth_frames;
     if (m[1] == "r") CheckFrameFile(file, kRgbBytes), ++summary.rgb_frames;
     ++summary.records;

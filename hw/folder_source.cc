@@ -104,14 +104,14 @@ std::unique_ptr<DepthSource> OpenRecording(const fs::path& folder, const SourceO
 
 std::unique_ptr<DepthSource> OpenFolder(const std::string& folder, const SourceOptions& options) {
   const fs::path path(folder);
-  if (!fs::exists(path)) throw InputError(folder + ": not found");
-  if (!fs::is_directory(path)) {
+  if (!PathExists(path)) throw InputError(folder + ": not found");
+  if (!IsFolder(path)) {
     throw InputError(folder + ": not a folder (a recording or dataset folder, or an .oni file)");
   }
   std::unique_ptr<DepthSource> source;
-  if (fs::exists(path / "sequence.json")) {
+  if (PathExists(path / "sequence.json")) {
     source = OpenDataset(path, options);
-  } else if (fs::exists(path / "recording.json")) {
+  } else if (PathExists(path / "recording.json")) {
     source = OpenRecording(path, options);
   } else {
     throw InputError(folder +

@@ -180,7 +180,7 @@ Recording ReadRecording(const std::string& folder) {
   recording.source.depth_intrinsics =
       ReadIntrinsics((fs::path(folder) / "intrinsics.yaml").string());
   const fs::path rgb_intrinsics = fs::path(folder) / "rgb_intrinsics.yaml";
-  if (fs::exists(rgb_intrinsics))
+  if (PathExists(rgb_intrinsics))
     recording.source.colour_intrinsics = ReadIntrinsics(rgb_intrinsics);
   const std::string index_path = (fs::path(folder) / "frames.csv").string();
   std::ifstream index(index_path, std::ios::binary);
@@ -203,7 +203,7 @@ Recording ReadRecording(const std::string& folder) {
     }
     RecordedFrame f = ParseLine(line, where);
     for (const std::string& file : {f.depth, f.rgb}) {
-      if (!file.empty() && !fs::is_regular_file(fs::path(folder) / file)) {
+      if (!file.empty() && !IsRegularFile(fs::path(folder) / file)) {
         throw InputError(where + ": " + file + " is missing");
       }
     }

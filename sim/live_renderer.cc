@@ -81,7 +81,7 @@ Recipe LiveRecipe(const std::string& name_or_path, const std::string& scenes_dir
   const std::string extension = as_path.extension().string();
   const bool scene_file = extension == ".glb" || extension == ".gltf";
   const bool bundled_scene = !scene_file && as_path.parent_path().empty() &&
-                             fs::exists(fs::path(scenes_dir) / (name_or_path + ".glb"));
+                             PathExists(fs::path(scenes_dir) / (name_or_path + ".glb"));
   if (!scene_file && !bundled_scene) return ReadRecipe(RecipePath(name_or_path, scenes_dir));
   Recipe recipe;
   recipe.name = as_path.stem().string();

@@ -125,7 +125,7 @@ Recipe ReadRecipe(const std::string& path) {
 
 std::vector<std::string> ListRecipes(const std::string& scenes_dir) {
   const fs::path folder = fs::path(scenes_dir) / "recipes";
-  if (!fs::is_directory(folder)) throw InputError(folder.string() + ": no recipes folder");
+  if (!IsFolder(folder)) throw InputError(folder.string() + ": no recipes folder");
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(folder)) {
     if (entry.is_regular_file() && entry.path().extension() == ".json") {
@@ -139,7 +139,7 @@ std::vector<std::string> ListRecipes(const std::string& scenes_dir) {
 std::string RecipePath(const std::string& name_or_path, const std::string& scenes_dir) {
   if (fs::path(name_or_path).extension() == ".json") return name_or_path;
   const fs::path path = fs::path(scenes_dir) / "recipes" / (name_or_path + ".json");
-  if (!fs::is_regular_file(path)) {
+  if (!IsRegularFile(path)) {
     throw InputError(name_or_path + ": no such recipe in " +
                      (fs::path(scenes_dir) / "recipes").string() +
                      " (floorbench dataset list shows them)");

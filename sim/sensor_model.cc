@@ -154,7 +154,7 @@ DepthSensorModel ReadSensorModel(const std::string& name_or_path) {
   if (name_or_path == "kinect_distorted") return DepthSensorModel::KinectDistorted();
   if (name_or_path == "none") return DepthSensorModel::None();
   const std::string& path = name_or_path;
-  if (!std::filesystem::exists(path)) {
+  if (!PathExists(path)) {
     throw InputError(path +
                      ": no such sensor model file (built in: kinect, kinect_near, "
                      "kinect_distorted, none)");
@@ -260,7 +260,7 @@ cv::Mat1f ReadDistortionPattern(const std::string& path) {
   if (extension != ".png" && extension != ".exr") {
     throw InputError(path + ": a distortion pattern is a 16-bit .png or a float .exr image");
   }
-  if (!fs::is_regular_file(path)) throw InputError(path + ": no such distortion pattern image");
+  if (!IsRegularFile(path)) throw InputError(path + ": no such distortion pattern image");
   const cv::Mat raw = ReadImage(path);
   cv::Mat1f pattern;
   if (extension == ".png") {

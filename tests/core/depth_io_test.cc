@@ -119,6 +119,18 @@ TEST_F(DepthIo, UnreadableFilesThrowNamingTheFile) {
   ExpectReadDepthFails(Path("cut.png"));
 }
 
+// A name longer than the file system allows (NAME_MAX is 255 here) cannot even be looked up:
+// std::filesystem's throwing calls would throw filesystem_error; the readers say so in one line.
+TEST_F(DepthIo, NamesTooLongForTheFileSystemAreInputErrors) {
+  const std::string name = Path(std::string(300, 'd') + ".png");
+  EXPECT_THROW(PathType(name), InputError);
+  ExpectReadDepthFails(name);
+  EXPECT_THROW(ReadLabels(name), InputError);
+  EXPECT_THROW(ListDepthFrames(Path(std::string(300, 'f'))), InputError);
+  EXPECT_EQ(PathType(Path("nothing_here.png")), fs::file_type::not_found);
+  EXPECT_TRUE(IsFolder(dir_));
+}
+
 TEST_F(DepthIo, WrongImageKindsThrowNamingTheFile) {
   ExpectReadDepthFails(Imwrite("eight_bit.png", cv::Mat1b(4, 4, std::uint8_t{100})));
   ExpectReadDepthFails(Imwrite("rgb16.png", cv::Mat(4, 4, CV_16UC3, cv::Scalar(1000, 1000, 1000))));
