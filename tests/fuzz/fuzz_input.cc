@@ -14,15 +14,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The process's scratch folder, removed by its own destructor at exit. (An atexit handler
+// registered while the folder's path was being built ran after the path was destroyed: a
+// use-after-free that CI's fuzz step caught.)
+struct ScratchFolder {
+  ScratchFolder()
+      : dir(fs::temp_directory_path() / ("floorbench_fuzz_" + std::to_string(::getpid()))) {
+    fs::create_directories(dir);
+  }
+  ~ScratchFolder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  fs::path dir;
+};
+
 const fs::path& Scratch() {
-  static const fs::path dir = [] {
-    const fs::path d =
-        fs::temp_directory_path() / ("floorbench_fuzz_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    std::atexit([] { fs::remove_all(Scratch()); });
-    return d;
-  }();
-  return dir;
+  static const ScratchFolder folder;
+  return folder.dir;
 }
 
 void WriteBytes(const fs::path& path, const char* data, std::size_t size) {
