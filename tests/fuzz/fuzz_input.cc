@@ -14,26 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The process's scratch folder, removed by its own destructor at exit. (An atexit handler
-// registered while the folder's path was being built ran after the path was destroyed: a
-// use-after-free that CI's fuzz step caught.)
-struct ScratchFolder {
-  ScratchFolder()
-      : dir(fs::temp_directory_path() / ("floorbench_fuzz_" + std::to_string(::getpid()))) {
-    fs::create_directories(dir);
-  }
-  ~ScratchFolder() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  ScratchFolder(const ScratchFolder&) = delete;
-  ScratchFolder& operator=(const ScratchFolder&) = delete;
-  fs::path dir;
-};
-
 const fs::path& Scratch() {
-  static const ScratchFolder folder;
-  return folder.dir;
+  static const ProcessFolder folder("floorbench_fuzz");
+  return folder.path();
 }
 
 void WriteBytes(const fs::path& path, const char* data, std::size_t size) {
@@ -70,6 +53,17 @@ void WritePart(const fs::path& folder, const std::string& header, std::string co
 }
 
 }  // namespace
+
+ProcessFolder::ProcessFolder(const std::string& prefix)
+    : path_(fs::temp_directory_path() / (prefix + "_" + std::to_string(::getpid()))) {
+  fs::remove_all(path_);
+  fs::create_directories(path_);
+}
+
+ProcessFolder::~ProcessFolder() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
 
 std::string FreshFolder() {
   const fs::path dir = Scratch() / "in";

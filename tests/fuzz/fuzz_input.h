@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +13,22 @@
 #include "core/types.h"
 
 namespace floorbench::fuzz {
+
+// This process's folder PREFIX_PID under the temporary folder, emptied when made and removed with
+// what it holds when destroyed; kept in a function-local static, it lives as long as the process.
+// (An atexit handler registered while such a static was built ran after it was destroyed: a
+// use-after-free at exit, which CI's fuzz step caught.)
+class ProcessFolder {
+ public:
+  explicit ProcessFolder(const std::string& prefix);
+  ~ProcessFolder();
+  ProcessFolder(const ProcessFolder&) = delete;
+  ProcessFolder& operator=(const ProcessFolder&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
 
 // A fresh, empty folder for one input (the same path every call in a process), removed at exit.
 std::string FreshFolder();

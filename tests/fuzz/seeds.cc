@@ -22,15 +22,8 @@ namespace fs = std::filesystem;
 using Files = std::vector<std::pair<std::string, std::string>>;
 
 const fs::path& SeedFolder() {
-  static const fs::path dir = [] {
-    const fs::path d =
-        fs::temp_directory_path() / ("floorbench_seeds_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    std::atexit([] { fs::remove_all(SeedFolder()); });
-    return d;
-  }();
-  return dir;
+  static const ProcessFolder folder("floorbench_seeds");
+  return folder.path();
 }
 
 // What a writer writes to `name`, as bytes.
