@@ -26,7 +26,10 @@ target_compile_definitions(test_hw_folder_source PRIVATE FLOORBENCH_SCENES_DIR="
 floorbench_keep_drivers_loaded(hw/openni2 hw/openni2_no_device)
 # Under TSan: every case drives the device's frame thread; the one left out renders a recipe
 # frame by frame in that thread, which takes most of a minute at TSan's speed.
+# Alone: a live frame waits two frame periods for its colour frame, and GCC's TSan beside the CLI
+# tests made the device miss that (the colour served was the frame before, the designed fallback).
 if(FLOORBENCH_TSAN)
   set_property(TEST hw/openni2 APPEND PROPERTY ENVIRONMENT
     "GTEST_FILTER=-*LiveRecipeEqualsTheDataset")
+  set_tests_properties(hw/openni2 PROPERTIES RUN_SERIAL TRUE)
 endif()
