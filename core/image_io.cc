@@ -60,26 +60,35 @@ std::optional<cv::Size2l> JpegSize(const std::string& head) {
 }
 
 // OpenEXR: the header's attributes (name, type, size, value) until an empty name; dataWindow is
-// a box2i, xMin yMin xMax yMax, little-endian.
-std::optional<cv::Size2l> ExrSize(const std::string& head) {
+// a box2i, xMin yMin xMax yMax, little-endian. Every attribute must fit in the file: OpenEXR
+// allocates what an attribute claims before reading it (a 1 kB file asking for 1.7 GB).
+std::optional<cv::Size2l> ExrSize(const std::string& head, std::uintmax_t file_size,
+                                  const std::string& path) {
+  std::optional<cv::Size2l> size;
   std::size_t at = 8;
   while (at < head.size() && head[at] != '\0') {
     const std::size_t name_end = head.find('\0', at);
-    if (name_end == std::string::npos) return std::nullopt;
+    if (name_end == std::string::npos) return size;
     const std::size_t type_end = head.find('\0', name_end + 1);
-    if (type_end == std::string::npos || type_end + 5 > head.size()) return std::nullopt;
-    const std::int32_t size = Little32(head, type_end + 1);
+    if (type_end == std::string::npos || type_end + 5 > head.size()) return size;
+    const std::int32_t claimed = Little32(head, type_end + 1);
     const std::size_t value = type_end + 5;
-    if (size < 0 || value + static_cast<std::size_t>(size) > head.size()) return std::nullopt;
-    if (head.compare(at, name_end - at, "dataWindow") == 0 && size == 16) {
+    const std::string name = head.substr(at, std::min<std::size_t>(name_end - at, 64));
+    if (claimed < 0 || value + static_cast<std::uintmax_t>(claimed) > file_size) {
+      throw InputError(path + ": corrupt OpenEXR header (attribute '" + name + "' claims " +
+                       std::to_string(claimed) + " bytes, past the end of the " +
+                       std::to_string(file_size) + "-byte file)");
+    }
+    if (value + static_cast<std::size_t>(claimed) > head.size()) return size;
+    if (name == "dataWindow" && claimed == 16) {
       const long long w = 1LL + Little32(head, value + 8) - Little32(head, value);
       const long long h = 1LL + Little32(head, value + 12) - Little32(head, value + 4);
       if (w <= 0 || h <= 0) return std::nullopt;
-      return cv::Size2l(w, h);
+      size = cv::Size2l(w, h);
     }
-    at = value + static_cast<std::size_t>(size);
+    at = value + static_cast<std::size_t>(claimed);
   }
-  return std::nullopt;
+  return size;
 }
 
 // The checks before any decoder sees the file: its extension's signature and header size.
@@ -90,7 +99,9 @@ void CheckHeader(const std::string& path, Format format) {
                                  : format == Format::kJpeg ? kJpeg
                                                            : kExr;
   const char* name = format == Format::kPng ? "PNG" : format == Format::kJpeg ? "JPEG" : "OpenEXR";
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::uintmax_t file_size = in ? static_cast<std::uintmax_t>(in.tellg()) : 0;
+  in.seekg(0);
   std::string head(std::size_t{64} << 10, '\0');  // headers sit in the first 64 kB
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
@@ -100,7 +111,7 @@ void CheckHeader(const std::string& path, Format format) {
   }
   const std::optional<cv::Size2l> size = format == Format::kPng    ? PngSize(head)
                                          : format == Format::kJpeg ? JpegSize(head)
-                                                                   : ExrSize(head);
+                                                                   : ExrSize(head, file_size, path);
   if (!size) throw InputError(path + ": corrupt " + name + " header (no image size)");
   if (size->width > kMaxImageSide || size->height > kMaxImageSide ||
       size->width * size->height > kMaxImagePixels) {

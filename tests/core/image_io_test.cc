@@ -79,6 +79,33 @@ TEST_F(ImageIoTest, RefusesHeadersAskingForTooManyPixelsBeforeDecoding) {
   EXPECT_NE(Error("tall.jpg").find("24x65535 pixels is beyond"), std::string::npos);
 }
 
+// OpenEXR allocates an attribute's claimed size before reading it: a 1 kB file could ask for GBs.
+TEST_F(ImageIoTest, RefusesExrAttributesLargerThanTheFileBeforeDecoding) {
+  ASSERT_TRUE(cv::imwrite(Path("d.png"), cv::Mat1w(4, 4, std::uint16_t{1})));
+  ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  ReadImage(Path("d.png"));
+  ASSERT_TRUE(cv::imwrite(Path("m.exr"), cv::Mat1f(30, 40, 1.0f)));
+  const std::string exr = Bytes("m.exr");
+  const std::string kLineOrder("lineOrder\0lineOrder\0", 20);
+  const std::size_t line_order = exr.find(kLineOrder);
+  ASSERT_NE(line_order, std::string::npos);
+  ASSERT_GT(line_order, exr.find("dataWindow"));  // after the size: the walk must not stop there
+  std::string huge = exr;
+  Put32(&huge, line_order + kLineOrder.size(), 1u << 30, false);
+  WriteText("huge.exr", huge);
+  EXPECT_NE(Error("huge.exr")
+                .find("huge.exr: corrupt OpenEXR header (attribute 'lineOrder' "
+                      "claims 1073741824 bytes, past the end of the " +
+                      std::to_string(exr.size()) + "-byte file)"),
+            std::string::npos)
+      << Error("huge.exr");
+  std::string negative = exr;
+  Put32(&negative, line_order + kLineOrder.size(), 0xFFFFFFFFu, false);
+  WriteText("negative.exr", negative);
+  EXPECT_NE(Error("negative.exr").find("claims -1 bytes"), std::string::npos);
+  EXPECT_EQ(ReadImage(Path("m.exr")).size(), cv::Size(40, 30));  // the unchanged file still reads
+}
+
 TEST_F(ImageIoTest, RefusesWrongSignaturesFormatsAndMissingFiles) {
   WriteText("dicom.png", std::string(128, '\0') + "DICM");
   EXPECT_NE(Error("dicom.png").find("dicom.png: not a PNG file"), std::string::npos);
