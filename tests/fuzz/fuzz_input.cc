@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 
 namespace floorbench::fuzz {
 namespace {
@@ -37,19 +38,24 @@ bool SafeName(const std::string& name) {
 
 void WritePart(const fs::path& folder, const std::string& header, std::string content) {
   std::string name = header;
+  std::optional<std::size_t> padded;
   const std::size_t space = header.find(' ');
   if (space != std::string::npos) {
     name = header.substr(0, space);
     const std::string size = header.substr(space + 1);
     if (size.empty() || size.size() > 8 || !std::all_of(size.begin(), size.end(), ::isdigit))
       return;
-    content.resize(std::min<std::size_t>(std::stoul(size), kMaxPartSize), '\0');
+    padded = std::min<std::size_t>(std::stoul(size), kMaxPartSize);
+    if (*padded < content.size()) content.resize(*padded);
   }
   if (!SafeName(name)) return;
   const fs::path path = folder / name;
   std::error_code ec;
   fs::create_directories(path.parent_path(), ec);
-  if (!ec && !fs::is_directory(path)) WriteBytes(path, content.data(), content.size());
+  if (ec || fs::is_directory(path)) return;
+  WriteBytes(path, content.data(), content.size());
+  // Zeros by extending the file (a hole on tmpfs): a raw frame's 600 kB is not written per input.
+  if (padded && *padded > content.size()) fs::resize_file(path, *padded, ec);
 }
 
 }  // namespace
