@@ -74,8 +74,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d video videoio highgui)
 # What the libraries link; videoio and highgui only in the CLI's plugin (tools/floorbench/opencv_gui.h).
-set(FLOORBENCH_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d
-  opencv_features2d opencv_video)
+# Not imgcodecs: core reads and writes images with libpng, libjpeg and OpenEXR (core/image_codecs.h);
+# imgcodecs brings GDAL, GDCM and a hundred more libraries into every process. Tests use it, as an
+# independent reader and writer of their fixtures.
+set(FLOORBENCH_OPENCV_LIBS opencv_core opencv_imgproc opencv_calib3d opencv_features2d opencv_video)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(embree 3 REQUIRED)

@@ -37,6 +37,8 @@ endfunction()
 # floorbench_test_pch(TARGET): a test's sources start from tests/testing/pch.h, precompiled once.
 function(floorbench_test_pch target)
   floorbench_test_flags(${target})
+  # The tests write and read their fixtures with OpenCV's codecs, independent of core's.
+  target_link_libraries(${target} PRIVATE opencv_imgcodecs)
   if(TARGET floorbench_test_pch)
     target_precompile_headers(${target} REUSE_FROM floorbench_test_pch)
   endif()

@@ -178,12 +178,13 @@ void WriteImageAtomic(const cv::Mat& image, const std::string& path) {
 }
 
 void WriteImagesAtomic(const std::vector<std::pair<cv::Mat, std::string>>& images) {
-  WriteEachAtomic(images, [](const cv::Mat& image, const std::string& temp) {
-    try {
-      return cv::imwrite(temp, image);
-    } catch (const cv::Exception&) {
-      return false;
+  for (const auto& [image, path] : images) {
+    if (const auto problem = ImageWriteProblem(image, path)) {
+      throw InputError(path + ": cannot be written (" + *problem + ")");
     }
+  }
+  WriteEachAtomic(images, [](const cv::Mat& image, const std::string& temp) {
+    return WriteImageFile(image, temp);
   });
 }
 

@@ -79,7 +79,8 @@ void WriteFilesAtomic(const std::vector<std::string>& paths,
 void WriteFileAtomic(const std::string& path,
                      const std::function<bool(const std::string& temp)>& write);
 
-// Any image cv::imwrite can encode, and several that belong together (labels and overlay).
+// Any image WriteImageFile writes (image_io.h), and several that belong together (labels and
+// overlay).
 void WriteImageAtomic(const cv::Mat& image, const std::string& path);
 void WriteImagesAtomic(const std::vector<std::pair<cv::Mat, std::string>>& images);
 // Bytes (text, a .glb), and several files that belong together (a scene and its spec): pairs are

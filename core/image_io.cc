@@ -1,25 +1,22 @@
 #include "core/image_io.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
+#include <opencv2/imgproc.hpp>
 #include <optional>
+#include <stdexcept>
 
+#include "core/image_codecs.h"
 #include "core/types.h"
 
 namespace floorbench {
 namespace {
 
 namespace fs = std::filesystem;
-
-enum class Format { kPng, kJpeg, kExr };
 
 std::uint32_t Big32(const std::string& b, std::size_t at) {
   return (std::uint32_t(std::uint8_t(b[at])) << 24) |
@@ -92,13 +89,15 @@ std::optional<cv::Size2l> ExrSize(const std::string& head, std::uintmax_t file_s
 }
 
 // The checks before any decoder sees the file: its extension's signature and header size.
-void CheckHeader(const std::string& path, Format format) {
+void CheckHeader(const std::string& path, ImageFormat format) {
   static const std::string kPng("\x89PNG\r\n\x1a\n", 8), kJpeg("\xFF\xD8\xFF", 3),
       kExr("\x76\x2f\x31\x01", 4);
-  const std::string& signature = format == Format::kPng    ? kPng
-                                 : format == Format::kJpeg ? kJpeg
-                                                           : kExr;
-  const char* name = format == Format::kPng ? "PNG" : format == Format::kJpeg ? "JPEG" : "OpenEXR";
+  const std::string& signature = format == ImageFormat::kPng    ? kPng
+                                 : format == ImageFormat::kJpeg ? kJpeg
+                                                                : kExr;
+  const char* name = format == ImageFormat::kPng    ? "PNG"
+                     : format == ImageFormat::kJpeg ? "JPEG"
+                                                    : "OpenEXR";
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   const std::uintmax_t file_size = in ? static_cast<std::uintmax_t>(in.tellg()) : 0;
   in.seekg(0);
@@ -109,9 +108,10 @@ void CheckHeader(const std::string& path, Format format) {
     throw InputError(path + ": not a " + name +
                      " file (its first bytes are not the format's signature)");
   }
-  const std::optional<cv::Size2l> size = format == Format::kPng    ? PngSize(head)
-                                         : format == Format::kJpeg ? JpegSize(head)
-                                                                   : ExrSize(head, file_size, path);
+  const std::optional<cv::Size2l> size = format == ImageFormat::kPng ? PngSize(head)
+                                         : format == ImageFormat::kJpeg
+                                             ? JpegSize(head)
+                                             : ExrSize(head, file_size, path);
   if (!size) throw InputError(path + ": corrupt " + name + " header (no image size)");
   if (size->width > kMaxImageSide || size->height > kMaxImageSide ||
       size->width * size->height > kMaxImagePixels) {
@@ -122,56 +122,103 @@ void CheckHeader(const std::string& path, Format format) {
   }
 }
 
-// libpng and OpenEXR print their own diagnostics on stderr; the InputError says it once, with
-// the file's name, so theirs are silenced for the call. stderr is the process's: one reader at a
-// time, or a thread restores another's /dev/null for good.
-cv::Mat DecodeQuietly(const std::string& path, int flags) {
-  static std::once_flag exr_flag;  // OpenCV reads EXR only when asked to; read once, lazily
-  std::call_once(exr_flag, [] { ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0); });
-  static std::mutex stderr_mutex;
-  const std::lock_guard<std::mutex> lock(stderr_mutex);
-  std::fflush(stderr);
-  const int saved = ::dup(STDERR_FILENO);
-  const int null_fd = ::open("/dev/null", O_WRONLY);
-  if (saved >= 0 && null_fd >= 0) ::dup2(null_fd, STDERR_FILENO);
-  cv::Mat image;
-  try {
-    image = cv::imread(path, flags);
-  } catch (const cv::Exception&) {
-    image.release();
+}  // namespace
+
+std::optional<ImageFormat> ImageFormatOf(const std::string& path) {
+  const std::string ext = AsciiLower(fs::path(path).extension().string());
+  if (ext == ".png") return ImageFormat::kPng;
+  if (ext == ".jpg" || ext == ".jpeg") return ImageFormat::kJpeg;
+  if (ext == ".exr") return ImageFormat::kExr;
+  return std::nullopt;
+}
+
+namespace {
+
+cv::Mat Decode(const std::string& path, bool colour) {
+  if (!PathExists(path)) throw InputError(path + ": file not found");
+  if (!IsRegularFile(path)) throw InputError(path + ": not a regular file");
+  const std::optional<ImageFormat> format = ImageFormatOf(path);
+  if (!format) throw InputError(path + ": unsupported image format (use .png, .jpg or .exr)");
+  CheckHeader(path, *format);
+  std::string problem;
+  cv::Mat image = *format == ImageFormat::kPng    ? codecs::DecodePng(path, colour, &problem)
+                  : *format == ImageFormat::kJpeg ? codecs::DecodeJpeg(path, colour, &problem)
+                                                  : codecs::DecodeExr(path, &problem);
+  if (image.empty()) {
+    throw InputError(path + ": cannot be decoded as an image (corrupt or truncated" +
+                     (problem.empty() ? std::string() : ": " + problem) + ")");
   }
-  if (saved >= 0) {
-    ::dup2(saved, STDERR_FILENO);
-    ::close(saved);
-  }
-  if (null_fd >= 0) ::close(null_fd);
   return image;
 }
 
 }  // namespace
 
-cv::Mat ReadImage(const std::string& path, int flags) {
-  if (!PathExists(path)) throw InputError(path + ": file not found");
-  if (!IsRegularFile(path)) throw InputError(path + ": not a regular file");
-  const std::string ext = AsciiLower(fs::path(path).extension().string());
-  Format format;
-  if (ext == ".png") {
-    format = Format::kPng;
-  } else if (ext == ".jpg" || ext == ".jpeg") {
-    format = Format::kJpeg;
-  } else if (ext == ".exr") {
-    format = Format::kExr;
-  } else {
-    throw InputError(path + ": unsupported image format (use .png, .jpg or .exr)");
-  }
-  CheckHeader(path, format);
-  cv::Mat image = DecodeQuietly(path, flags);
-  if (image.empty()) {
-    throw InputError(path + ": cannot be decoded as an image (corrupt or truncated)");
-  }
+cv::Mat ReadImage(const std::string& path) { return Decode(path, false); }
+
+cv::Mat3b ReadColourImage(const std::string& path) {
+  cv::Mat image = Decode(path, true);
+  if (image.depth() == CV_32F) image.convertTo(image, CV_8U, 255.0);
+  if (image.channels() == 1) cv::cvtColor(image, image, cv::COLOR_GRAY2BGR);
+  if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
   return image;
 }
 
-cv::Mat3b ReadColourImage(const std::string& path) { return ReadImage(path, cv::IMREAD_COLOR); }
+namespace {
+
+std::optional<std::string> FormatProblem(const cv::Mat& image, ImageFormat format) {
+  const int depth = image.depth(), channels = image.channels();
+  if (image.empty()) return "an empty image";
+  switch (format) {
+    case ImageFormat::kPng:
+      if ((depth == CV_8U || depth == CV_16U) && channels != 2 && channels <= 4) return {};
+      return "PNG holds 8- or 16-bit images of 1, 3 or 4 channels";
+    case ImageFormat::kJpeg:
+      if (depth == CV_8U && (channels == 1 || channels == 3)) return {};
+      return "JPEG holds 8-bit images of 1 or 3 channels";
+    case ImageFormat::kExr:
+      if (depth == CV_32F && channels != 2 && channels <= 4) return {};
+      return "EXR holds 32-bit float images of 1, 3 or 4 channels";
+  }
+  return {};
+}
+
+}  // namespace
+
+std::optional<std::string> ImageWriteProblem(const cv::Mat& image, const std::string& path) {
+  const std::optional<ImageFormat> format = ImageFormatOf(path);
+  if (!format) return "not a .png, .jpg or .exr file name";
+  return FormatProblem(image, *format);
+}
+
+bool WriteImageFile(const cv::Mat& image, const std::string& path) {
+  if (const auto problem = ImageWriteProblem(image, path)) {
+    throw std::invalid_argument(path + ": " + *problem);
+  }
+  const ImageFormat format = *ImageFormatOf(path);
+  std::string problem;
+  if (format == ImageFormat::kExr) return codecs::WriteExr(image, path, &problem);
+  std::vector<std::uint8_t> bytes;
+  const bool encoded = format == ImageFormat::kPng
+                           ? codecs::EncodePng(image, -1, &bytes, &problem)
+                           : codecs::EncodeJpeg(image, 95, &bytes, &problem);
+  if (!encoded) return false;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  return static_cast<bool>(out);
+}
+
+std::vector<std::uint8_t> EncodePng(const cv::Mat& image, int level) {
+  if (const auto problem = FormatProblem(image, ImageFormat::kPng)) {
+    throw std::invalid_argument(*problem);
+  }
+  std::vector<std::uint8_t> bytes;
+  std::string problem;
+  if (!codecs::EncodePng(image, level, &bytes, &problem)) {
+    throw std::runtime_error("cannot encode a PNG: " + problem);
+  }
+  return bytes;
+}
 
 }  // namespace floorbench

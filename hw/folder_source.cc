@@ -1,7 +1,6 @@
 // Datasets and recordings as sources: the frames a run recorded or the simulator rendered, served
 // in order with their timestamps, so that recorded runs are segmented like live ones.
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/depth_io.h"
 #include "core/image_io.h"

@@ -198,7 +198,6 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
   job.sensor.Check();
   CheckDistortionFits(job.sensor, job.depth_intrinsics);
   if (shots.empty()) throw std::invalid_argument("RenderSequence: no shots");
-  ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // OpenCV writes EXR only when asked to
   const std::vector<std::vector<FramePose>> planned = PlanShots(shots);
   const std::vector<double> times = FrameTimes(shots, planned);
   int total = 0;

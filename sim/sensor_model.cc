@@ -9,7 +9,6 @@
 #include <mutex>
 #include <numbers>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <tuple>
@@ -59,12 +58,6 @@ double LatticeValue(int i, int j) {
 double Gauss(double t) { return std::exp(-0.5 * t * t); }
 
 double Smoothstep(double t) { return t * t * (3 - 2 * t); }
-
-std::once_flag exr_flag;
-void EnableExr() {
-  // OpenCV reads and writes EXR only when asked to; the flag is read once, lazily.
-  std::call_once(exr_flag, [] { ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0); });
-}
 
 }  // namespace
 
@@ -289,7 +282,6 @@ cv::Mat1f ReadDistortionPattern(const std::string& path) {
 void WriteDistortionPattern(const cv::Mat1f& pattern, const std::string& path) {
   const std::string extension = std::filesystem::path(path).extension().string();
   if (extension == ".exr") {
-    EnableExr();
     WriteImageAtomic(pattern, path);
     return;
   }

@@ -8,10 +8,11 @@ packages=(
   libeigen3-dev libceres-dev libopencv-dev
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
-  libembree-dev libtinygltf-dev libstb-dev libopenexr-dev libtbb-dev
+  libembree-dev libtinygltf-dev libstb-dev libtbb-dev
+  libpng-dev libjpeg-dev libopenexr-dev  # core's image codecs (core/image_codecs.h)
   libopenni2-dev libfreenect-dev libsqlite3-dev
   python3-matplotlib
-  clang libclang-rt-14-dev  # tools/sanitize.sh (CI too): libFuzzer, ASan, UBSan, TSan
+  clang libclang-rt-14-dev  # tools/sanitize.sh (CI too): libFuzzer, ASan, UBSan (TSan is GCC's)
   lld  # links five times faster than GNU ld (CMakeLists.txt)
   slurm-wlm munge iproute2  # the one-node Slurm cluster of tests/tools/sweep_slurm_test.cc
 )

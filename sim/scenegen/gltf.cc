@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "sim/scenegen/internal.h"
 
 namespace floorbench::sim {
@@ -182,11 +183,7 @@ class GltfWriter {
     const auto it = textures_.find(key);
     if (it != textures_.end()) return it->second;
     const cv::Mat3b pixels = scenegen::MakeTexture(request, seed_, options_);
-    std::vector<unsigned char> png;
-    if (!cv::imencode(".png", pixels, png,
-                      {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression})) {
-      throw std::runtime_error("scenegen: cannot encode a texture as PNG");
-    }
+    const std::vector<std::uint8_t> png = EncodePng(pixels, options_.png_compression);
     tinygltf::Image image;
     image.name = key;
     image.mimeType = "image/png";

@@ -5,7 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 
+#include "core/depth_io.h"
 #include "core/types.h"
 #include "tests/testing/temp_dir_test.h"
 
@@ -47,6 +50,71 @@ TEST_F(ImageIoTest, ReadsWhatOpenCvWritesAtItsSize) {
   EXPECT_EQ(ReadImage(Path("m.exr")).size(), metres.size());
   EXPECT_EQ(ReadColourImage(Path("c.jpg")).size(), colour.size());
   EXPECT_EQ(ReadColourImage(Path("d.png")).type(), CV_8UC3);
+}
+
+// A deterministic image of any type, every sample different from its neighbours.
+cv::Mat Pattern(int rows, int cols, int type) {
+  cv::Mat image(rows, cols, type);
+  cv::RNG rng(7);
+  rng.fill(image, cv::RNG::UNIFORM, 0, CV_MAT_DEPTH(type) == CV_32F ? 5.0 : 65536.0);
+  return image;
+}
+
+double MaxDifference(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return -1;
+  return cv::norm(a, b, cv::NORM_INF);
+}
+
+// Core's codecs (libpng, libjpeg, OpenEXR) against OpenCV's: the same pixels, both ways.
+TEST_F(ImageIoTest, OurFilesAndOpenCvsAreTheSameImages) {
+  for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1, CV_16UC3, CV_16UC4}) {
+    SCOPED_TRACE(type);
+    const cv::Mat image = Pattern(37, 53, type);
+    ASSERT_TRUE(WriteImageFile(image, Path("ours.png")));
+    EXPECT_EQ(MaxDifference(cv::imread(Path("ours.png"), cv::IMREAD_UNCHANGED), image), 0);
+    ASSERT_TRUE(cv::imwrite(Path("theirs.png"), image));
+    EXPECT_EQ(MaxDifference(ReadImage(Path("theirs.png")), image), 0);
+    EXPECT_EQ(Bytes("ours.png"), Bytes("theirs.png"));  // OpenCV's defaults: level 1, Sub, RLE
+  }
+  for (const int type : {CV_32FC1, CV_32FC3}) {
+    const cv::Mat image = Pattern(37, 53, type);
+    ASSERT_TRUE(WriteImageFile(image, Path("ours.exr")));
+    EXPECT_EQ(MaxDifference(cv::imread(Path("ours.exr"), cv::IMREAD_UNCHANGED), image), 0);
+    ASSERT_TRUE(cv::imwrite(Path("theirs.exr"), image));
+    EXPECT_EQ(MaxDifference(ReadImage(Path("theirs.exr")), image), 0);
+  }
+  for (const int type : {CV_8UC1, CV_8UC3}) {  // lossy: the same decoder must give the same pixels
+    const cv::Mat image = Pattern(37, 53, type);
+    ASSERT_TRUE(WriteImageFile(image, Path("ours.jpg")));
+    const cv::Mat theirs = cv::imread(Path("ours.jpg"), cv::IMREAD_UNCHANGED);
+    EXPECT_EQ(MaxDifference(ReadImage(Path("ours.jpg")), theirs), 0);
+    EXPECT_LT(cv::norm(theirs, image, cv::NORM_L1) / image.total() / image.channels(), 80);
+  }
+  // A 1-bit PNG expands to 0 and 255; colour reads expand grey, cut 16 bits to their high byte.
+  const cv::Mat1b bilevel = Pattern(9, 17, CV_8UC1) > 127;
+  ASSERT_TRUE(cv::imwrite(Path("bilevel.png"), bilevel, {cv::IMWRITE_PNG_BILEVEL, 1}));
+  EXPECT_EQ(MaxDifference(ReadImage(Path("bilevel.png")), bilevel), 0);
+  const cv::Mat deep = Pattern(9, 17, CV_16UC1);
+  ASSERT_TRUE(WriteImageFile(deep, Path("deep.png")));
+  EXPECT_EQ(MaxDifference(ReadColourImage(Path("deep.png")), cv::imread(Path("deep.png"))), 0);
+  cv::Mat1b high(deep.size());
+  for (int i = 0; i < deep.rows * deep.cols; ++i) high(i) = deep.at<std::uint16_t>(i) >> 8;
+  std::vector<cv::Mat> bgr;
+  cv::split(ReadColourImage(Path("deep.png")), bgr);
+  for (const cv::Mat& channel : bgr) EXPECT_EQ(MaxDifference(channel, high), 0);
+}
+
+TEST_F(ImageIoTest, WritingATypeTheFormatCannotHoldIsAnInputErrorAndWritesNothing) {
+  const std::string exr = Path("labels.exr"), jpg = Path("depth.jpg"), bmp = Path("frame.bmp");
+  EXPECT_THROW(WriteImageAtomic(cv::Mat1b(4, 4, 1), exr), InputError);
+  EXPECT_EQ(*ImageWriteProblem(cv::Mat1b(4, 4, 1), exr),
+            "EXR holds 32-bit float images of 1, 3 or 4 channels");
+  EXPECT_EQ(*ImageWriteProblem(cv::Mat1w(4, 4, 1), jpg),
+            "JPEG holds 8-bit images of 1 or 3 channels");
+  EXPECT_EQ(*ImageWriteProblem(cv::Mat1b(4, 4, 1), bmp), "not a .png, .jpg or .exr file name");
+  EXPECT_FALSE(ImageWriteProblem(cv::Mat1f(4, 4, 1.0f), Path("d.EXR")));
+  EXPECT_THROW(WriteImageFile(cv::Mat1b(4, 4, 1), exr), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(exr));
 }
 
 TEST_F(ImageIoTest, RefusesHeadersAskingForTooManyPixelsBeforeDecoding) {

@@ -5,11 +5,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/camera.h"
 #include "core/curve.h"
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/r1_calibration.h"
 #include "sim/sensor_model.h"
 #include "tests/fuzz/fuzz_input.h"
@@ -90,14 +90,13 @@ bool NoLabels(const std::string& name) { return name.rfind("labels/", 0) != 0; }
 // Small frames (64x48): a crop of the real Kinect frame kept in tests/data, and a float ramp.
 Seeds DepthFrameSeeds() {
   const cv::Mat real =
-      cv::imread(std::string(FLOORBENCH_SOURCE_DIR) + "/tests/data/cape_tunnel/depth_0.png",
-                 cv::IMREAD_UNCHANGED);
+      ReadImage(std::string(FLOORBENCH_SOURCE_DIR) + "/tests/data/cape_tunnel/depth_0.png");
   const cv::Mat crop = real(cv::Rect(real.cols / 2 - 32, real.rows - 48, 64, 48)).clone();
   cv::Mat1f ramp(48, 64);
   for (int r = 0; r < ramp.rows; ++r) ramp.row(r).setTo(0.8 + 0.05 * (47 - r));
-  ReadDepth(std::string(FLOORBENCH_SOURCE_DIR) + "/tests/data/cape_tunnel/depth_0.png");  // EXR on
-  return {Prefixed('\0', Written("crop.png", [&](const std::string& p) { cv::imwrite(p, crop); })),
-          Prefixed('\1', Written("ramp.exr", [&](const std::string& p) { cv::imwrite(p, ramp); }))};
+  return {
+      Prefixed('\0', Written("crop.png", [&](const std::string& p) { WriteImageFile(crop, p); })),
+      Prefixed('\1', Written("ramp.exr", [&](const std::string& p) { WriteImageFile(ramp, p); }))};
 }
 
 Seeds IntrinsicsSeeds() {

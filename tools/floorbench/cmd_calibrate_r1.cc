@@ -8,7 +8,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -38,7 +37,8 @@ void CheckOutputs(const CalibrateR1Args& args) {
   if (SamePath(args.overlay, args.out)) {
     throw InputError(args.overlay + ": --overlay and --out name the same path");
   }
-  if (!args.overlay.empty() && !cv::haveImageWriter(args.overlay)) {
+  if (!args.overlay.empty() &&
+      ImageFormatOf(args.overlay).value_or(ImageFormat::kExr) == ImageFormat::kExr) {
     throw InputError(args.overlay + ": --overlay is not an image file name (.png, .jpg)");
   }
 }
@@ -130,7 +130,7 @@ int RunCalibrateR1(const CalibrateR1Args& args) {
     paths.push_back(args.overlay);
   }
   WriteFilesAtomic(paths, [&](std::size_t i, const std::string& temp) {
-    if (i == 1) return cv::imwrite(temp, overlay);
+    if (i == 1) return WriteImageFile(overlay, temp);
     std::ofstream file(temp, std::ios::binary | std::ios::trunc);
     file << json;
     file.close();

@@ -1,11 +1,11 @@
 // floorbench preview: one frame of a scene as a picture (RGB, sensor depth, exact labels).
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "core/depth_io.h"
+#include "core/image_io.h"
 #include "core/overlay.h"
 #include "core/types.h"
 #include "sim/gltf_loader.h"
@@ -42,7 +42,9 @@ std::string Format(const char* pattern, double a, double b) {
 }
 
 int RunPreview(const PreviewArgs& args) {
-  if (!cv::haveImageWriter(args.out)) throw InputError(args.out + ": not an image file name");
+  if (ImageFormatOf(args.out).value_or(ImageFormat::kExr) == ImageFormat::kExr) {
+    throw InputError(args.out + ": not a picture's file name (.png, .jpg)");
+  }
   const sim::Rig rig = args.rig.Resolve();
   const sim::DepthSensorModel sensor = sim::ReadSensorModel(args.sensor);
   const sim::Scene scene = sim::LoadGltfScene(args.scene);

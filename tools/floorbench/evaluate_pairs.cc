@@ -7,7 +7,6 @@
 #include <map>
 #include <memory>
 #include <numeric>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "core/depth_io.h"
