@@ -407,18 +407,20 @@ TEST_F(EvalCliTest, BadInputs) {
 }
 
 // The whole experiment on a sliver of each dataset: evaluations, figures, report.md, index.html.
-TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
-  const test::Outcome run =
-      Floorbench("experiment paper --frames 1 --scale 0.25 --out " + Path("paper"));
+// One run, in a folder whose name has a space; then interrupted and resumed with other settings
+// (a whole experiment is the suite's longest command: it runs twice, not four times).
+TEST_F(EvalCliTest, ExperimentPaperWritesItsReportAndResumes) {
+  const std::string out = "'" + Path("my paper") + "'";
+  const test::Outcome run = Floorbench("experiment paper --frames 1 --scale 0.25 --out " + out);
   ASSERT_EQ(run.code, 0) << run.err;
   for (const char* file :
        {"report.md", "index.html", "experiment.json", "fig2a_roc_dataset2.png",
         "fig2b_accuracy_dataset2.png", "fig2c_a2_per_frame_dataset2.png", "roll_a2_a3_dataset3.png",
         "fig3_dataset4_overlays.jpg", "eval/dataset3_a3/metrics.json"}) {
-    EXPECT_TRUE(fs::exists(Path("paper/") + file)) << file;
+    EXPECT_TRUE(fs::exists(Path("my paper/") + file)) << file;
   }
-  EXPECT_FALSE(fs::exists(Path("paper/eval/dataset4_a1")));  // no single reference for dataset 4
-  const std::string report = test::Slurp(Path("paper/report.md"));
+  EXPECT_FALSE(fs::exists(Path("my paper/eval/dataset4_a1")));  // no single reference for dataset 4
+  const std::string report = test::Slurp(Path("my paper/report.md"));
   for (const char* claim : {"A2 is better than V-disparity", "V-disparity is better than A1",
                             "A3's roll compensation beats A2"}) {
     EXPECT_NE(report.find(claim), std::string::npos) << claim;
@@ -429,7 +431,7 @@ TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
   EXPECT_NE(report.find("floorbench: A2 vs V-disparity"), std::string::npos);
   EXPECT_NE(report.find("What each effect costs each method"), std::string::npos);
   EXPECT_NE(report.find("at default band"), std::string::npos);
-  const Json experiment = Json::parse(test::Slurp(Path("paper/experiment.json")));
+  const Json experiment = Json::parse(test::Slurp(Path("my paper/experiment.json")));
   std::map<std::string, Json> runs;
   for (const Json& r : experiment["runs"]) runs[r["report"].get<std::string>()] = r;
   // The paper's variants run with the options the paper used, on the same datasets as ours.
@@ -446,11 +448,12 @@ TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
       EXPECT_EQ(runs[ours]["variant"], "floorbench");
       EXPECT_TRUE(runs[ours]["options"]["refit_on_ground"].get<bool>());
       EXPECT_GT(runs[ours]["options"]["fit"]["loss_scale_m"].get<double>(), 0.0);
-      const Json metrics = Json::parse(test::Slurp(Path("paper/") + ours + "_paper/metrics.json"));
+      const Json metrics =
+          Json::parse(test::Slurp(Path("my paper/") + ours + "_paper/metrics.json"));
       EXPECT_FALSE(metrics["at_options"]["options"]["refit_on_ground"].get<bool>());
       // Unswept, each runs its own default band: the paper's constant one, our self-calibrated one.
       EXPECT_EQ(metrics["at_options"]["options"]["threshold"]["mode"], "constant");
-      const Json own = Json::parse(test::Slurp(Path("paper/") + ours + "/metrics.json"));
+      const Json own = Json::parse(test::Slurp(Path("my paper/") + ours + "/metrics.json"));
       EXPECT_EQ(own["at_options"]["options"]["threshold"]["mode"], "auto");
     }
     const std::string vdisp = std::string("eval/") + dataset + "_vdisp";
@@ -464,7 +467,7 @@ TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
       EXPECT_EQ(runs.count(a1), 0u);
     } else {
       ASSERT_EQ(runs.count(a1), 1u);
-      const Json metrics = Json::parse(test::Slurp(Path("paper/") + a1 + "/metrics.json"));
+      const Json metrics = Json::parse(test::Slurp(Path("my paper/") + a1 + "/metrics.json"));
       EXPECT_EQ(metrics["at_options"]["options"]["threshold"]["mode"], "constant");
     }
   }
@@ -477,20 +480,6 @@ TEST_F(EvalCliTest, ExperimentPaperWritesItsReport) {
           << effect["dataset"] << " " << method;
     }
   }
-  // A second run reuses the rendered datasets.
-  const test::Outcome again =
-      Floorbench("experiment paper --frames 1 --scale 0.25 --out " + Path("paper"));
-  ASSERT_EQ(again.code, 0) << again.err;
-  EXPECT_NE(again.out.find("reusing"), std::string::npos);
-  fs::create_directories(Path("other"));
-  WriteText("other/x.txt", "mine");
-  ExpectBadInput(Floorbench("experiment paper --out " + Path("other")), "other");
-}
-
-// Interrupted, resumed with other settings, in a folder whose name has a space.
-TEST_F(EvalCliTest, ExperimentResumesAndRefusesForeignData) {
-  const std::string out = "'" + Path("my paper") + "'";
-  ASSERT_EQ(Floorbench("experiment paper --frames 1 --scale 0.25 --out " + out).code, 0);
   // What a kill leaves: experiment.json still says incomplete.
   WriteText("my paper/experiment.json", R"({"experiment": "paper", "complete": false})");
   const test::Outcome again = Floorbench("experiment paper --frames 2 --scale 0.25 --out " + out);
@@ -506,6 +495,9 @@ TEST_F(EvalCliTest, ExperimentResumesAndRefusesForeignData) {
                             " --out " + Path("p2")),
                  "not a floorbench dataset");
   EXPECT_TRUE(fs::exists(Path("mine/dataset1/notes.txt")));
+  fs::create_directories(Path("other"));
+  WriteText("other/x.txt", "mine");
+  ExpectBadInput(Floorbench("experiment paper --out " + Path("other")), "other");
 }
 
 }  // namespace
