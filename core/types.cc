@@ -1,5 +1,7 @@
 #include "core/types.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cctype>
 
@@ -9,6 +11,11 @@ std::string AsciiLower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return text;
+}
+
+void KeepFreedMemoryMapped() {
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {

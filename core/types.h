@@ -33,6 +33,11 @@ std::string AsciiLower(std::string text);
 // Milliseconds on the steady clock since start: the timings results report.
 double MillisecondsSince(std::chrono::steady_clock::time_point start);
 
+// Freed image-sized buffers stay mapped for the next frame (glibc's mmap and trim thresholds):
+// on some VMs each fresh page costs ~15 us, and a frame's labels, residual and histograms are
+// hundreds of pages. Called once from main by the CLI and the benchmarks.
+void KeepFreedMemoryMapped();
+
 enum class Label : std::uint8_t {
   kInvalid = 0,   // no depth reading
   kGround = 1,    // within the band around the ground model

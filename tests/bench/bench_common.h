@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "core/types.h"
+
 namespace floorbench::bench {
 
 inline void Repeated(benchmark::internal::Benchmark* b, benchmark::TimeUnit unit, int repetitions) {
@@ -20,4 +22,17 @@ inline void Configure(benchmark::internal::Benchmark* b) {
   Repeated(b, benchmark::kMillisecond, 5);
 }
 
+// Every benchmark's main: the process set up as the CLI sets it up (freed buffers stay mapped).
+inline int Main(int argc, char** argv) {
+  KeepFreedMemoryMapped();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
+
 }  // namespace floorbench::bench
+
+#define FLOORBENCH_BENCHMARK_MAIN() \
+  int main(int argc, char** argv) { return floorbench::bench::Main(argc, argv); }

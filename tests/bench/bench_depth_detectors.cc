@@ -106,4 +106,4 @@ BENCHMARK(BM_InverseDepthPlaneSensorBand)->Apply(Configure);
 }  // namespace
 }  // namespace floorbench
 
-BENCHMARK_MAIN();
+FLOORBENCH_BENCHMARK_MAIN()

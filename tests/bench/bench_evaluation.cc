@@ -62,4 +62,4 @@ BENCHMARK(BM_SummarizeRoc)->Apply([](benchmark::internal::Benchmark* b) {
 }  // namespace
 }  // namespace floorbench
 
-BENCHMARK_MAIN();
+FLOORBENCH_BENCHMARK_MAIN()

@@ -2,7 +2,6 @@
 // (corners, tracking, search, dense mask) and whole, for each search, on one core; and the samples
 // each search draws at 30 % and 60 % outliers (counter "iterations").
 #include <benchmark/benchmark.h>
-#include <malloc.h>
 
 #include <algorithm>
 #include <opencv2/core.hpp>
@@ -204,12 +203,5 @@ BENCHMARK(BM_SearchAtOutliers)
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);  // one core, as the targets are stated
-  // Big buffers stay mapped between pairs: fresh pages cost ~15 us each on some VMs.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return floorbench::bench::Main(argc, argv);
 }

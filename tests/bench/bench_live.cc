@@ -106,4 +106,4 @@ BENCHMARK(BM_PlayFrame)->Arg(0)->Arg(1)->Apply(bench::Configure);
 }  // namespace
 }  // namespace floorbench::hw
 
-BENCHMARK_MAIN();
+FLOORBENCH_BENCHMARK_MAIN()

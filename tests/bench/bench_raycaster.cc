@@ -120,4 +120,4 @@ BENCHMARK(BM_RgbFrame)->Apply(bench::Configure)->UseRealTime();
 }  // namespace
 }  // namespace floorbench::sim
 
-BENCHMARK_MAIN();
+FLOORBENCH_BENCHMARK_MAIN()

@@ -87,9 +87,5 @@ void RegisterBenchmarks() {
 
 int main(int argc, char** argv) {
   floorbench::detectors::RegisterBenchmarks();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return floorbench::bench::Main(argc, argv);
 }
