@@ -135,32 +135,46 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
   // Neighbouring pixels fall in the same bin: eight interleaved counters break the chain of
   // increments through one memory cell. Bin `bins` collects what lies beyond the axis.
   constexpr int kLanes = 8;
-  std::vector<std::uint16_t> lanes(static_cast<size_t>(kLanes) * (bins + 1));
+  const int stride = bins + 1;
+  std::vector<std::uint16_t> lanes(static_cast<size_t>(kLanes) * stride, 0);
   const int cols = depth.cols;
-  std::vector<std::int32_t> bin_of(cols);
+  std::vector<std::int32_t> index_of(cols);
   std::vector<Cell> cells;
+  const float min_count = static_cast<float>(options.min_cell_count);
   for (int v = 0; v < depth.rows; ++v) {
     const float* __restrict z = depth.ptr<float>(v);
-    std::int32_t* __restrict x = bin_of.data();
-    // Bins first, in a loop the compiler vectorises (divisions included); invalid -> `bins`.
+    std::int32_t* __restrict index = index_of.data();
+    // Each pixel's counter (lane and bin) and the row's range of bins, in a loop the compiler
+    // vectorises (divisions included); invalid and NaN land in bin `bins`, past the axis.
     const float last = static_cast<float>(bins);
+    int lo = bins, hi = 0;
     for (int u = 0; u < cols; ++u) {
-      const float zz = z[u] > 0.f ? z[u] : 1e-9f;  // invalid and NaN land past the last bin
-      x[u] = static_cast<std::int32_t>(std::min(to_bin / zz + 0.5f, last));
+      const float zz = z[u] > 0.f ? z[u] : 1e-9f;
+      const std::int32_t x = static_cast<std::int32_t>(std::min(to_bin / zz + 0.5f, last));
+      index[u] = (u & (kLanes - 1)) * stride + x;
+      lo = std::min(lo, x);
+      hi = std::max(hi, x < bins ? x : 0);
     }
-    std::fill(lanes.begin(), lanes.end(), 0);
-    for (int u = 0; u < cols; ++u) ++lanes[(u & (kLanes - 1)) * (bins + 1) + x[u]];
+    for (int u = 0; u < cols; ++u) ++lanes[index[u]];
+    if (lo > hi) {  // no valid pixel in the row: only the last bin counted
+      for (int l = 0; l < kLanes; ++l) lanes[l * stride + bins] = 0;
+      continue;
+    }
     float* hist = result.vdisparity.ptr<float>(v);
-    for (int x = 0; x < bins; ++x) {
+    for (int x = lo; x <= hi; ++x) {
       int sum = 0;
-      for (int l = 0; l < kLanes; ++l) sum += lanes[l * (bins + 1) + x];
+      for (int l = 0; l < kLanes; ++l) sum += lanes[l * stride + x];
       hist[x] = static_cast<float>(sum);
     }
     // Column 0 (disparity ~0: depth beyond any floor) does not vote.
-    for (int x = 1; x < bins; ++x) {
-      if (hist[x] >= options.min_cell_count) {
+    for (int x = std::max(lo, 1); x <= hi; ++x) {
+      if (hist[x] >= min_count)
         cells.push_back({static_cast<float>(v), static_cast<float>(x), hist[x]});
-      }
+    }
+    // Only the counters this row touched go back to zero.
+    for (int l = 0; l < kLanes; ++l) {
+      std::fill_n(lanes.begin() + l * stride + lo, hi - lo + 1, 0);
+      lanes[l * stride + bins] = 0;
     }
   }
   Line line = HoughGroundLine(cells, depth.rows, bins, options);

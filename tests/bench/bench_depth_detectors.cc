@@ -66,6 +66,13 @@ void BM_VDisparity(benchmark::State& state) {
 }
 BENCHMARK(BM_VDisparity)->Apply(Configure);
 
+// Rolled, the ground's disparities spread over more bins per row.
+void BM_VDisparityRolled(benchmark::State& state) {
+  const DepthImage depth = Frame(12);
+  for (auto _ : state) benchmark::DoNotOptimize(DetectVDisparity(depth, kK));
+}
+BENCHMARK(BM_VDisparityRolled)->Apply(Configure);
+
 void BM_InverseDepthPlane(benchmark::State& state) {
   const DepthImage depth = Frame(12);
   for (auto _ : state) benchmark::DoNotOptimize(DetectPlane(depth, kK));

@@ -153,6 +153,32 @@ TEST(RollCompensated, FindsRollOnNoisyFrames) {
   }
 }
 
+// The V-disparity image counts, per row, every valid pixel in its disparity bin: empty rows,
+// NaN, and pixels nearer than the axis reaches (counted nowhere) included.
+TEST(VDisparity, TheImageCountsEveryValidPixelInItsBin) {
+  AnalyticFrame frame = RenderAnalytic(DemoScene(), Pose({0.6, 25}, 12), kK);
+  AddKinectNoise({}, kK, &frame.depth);
+  frame.depth.rowRange(100, 110).setTo(0.f);
+  frame.depth(cv::Rect(50, 300, 40, 20)).setTo(std::numeric_limits<float>::quiet_NaN());
+  frame.depth(cv::Rect(400, 420, 30, 30)).setTo(0.05f);  // beyond the axis's last bin
+  const VDisparityResult result = DetectVDisparity(frame.depth, kK);
+  ASSERT_TRUE(result.ok()) << result.message;
+  const int bins = frame.depth.rows;
+  ASSERT_EQ(result.vdisparity.size(), cv::Size(bins, frame.depth.rows));
+  const float to_bin = static_cast<float>(kK.fx * 0.075 / result.bin_width_px);
+  cv::Mat1f expected(frame.depth.rows, bins, 0.f);
+  for (int v = 0; v < frame.depth.rows; ++v) {
+    for (int u = 0; u < frame.depth.cols; ++u) {
+      const float z = frame.depth(v, u);
+      if (!(z > 0.f)) continue;
+      const int x = static_cast<int>(std::min(to_bin / z + 0.5f, static_cast<float>(bins)));
+      if (x < bins) ++expected(v, x);
+    }
+  }
+  EXPECT_EQ(cv::norm(result.vdisparity, expected, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::sum(expected)[0], 0.9 * frame.depth.total() - 400 * 640 / 10);
+}
+
 TEST(VDisparity, SegmentsNoisyFixedPitchFrames) {
   KinectNoiseOptions noise;
   for (const Rig& rig : kRigs) {
