@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "core/image_codecs.h"
 #include "core/types.h"
@@ -32,9 +33,22 @@ std::int32_t Little32(const std::string& b, std::size_t at) {
   return static_cast<std::int32_t>(v);
 }
 
-// PNG: IHDR is the first chunk, width and height big-endian at bytes 16 and 20.
-std::optional<cv::Size2l> PngSize(const std::string& head) {
+// PNG: IHDR is the first chunk, width and height big-endian at bytes 16 and 20. Every chunk
+// (length, type, data, CRC) must fit in the file: stb_image reserves what an IDAT chunk claims.
+std::optional<cv::Size2l> PngSize(const std::string& head, std::uintmax_t total_size,
+                                  const std::string& what) {
   if (head.size() < 24 || head.compare(12, 4, "IHDR") != 0) return std::nullopt;
+  for (std::uintmax_t at = 8; at + 8 <= head.size();) {
+    const std::uint32_t length = Big32(head, at);
+    const std::string type = head.substr(at + 4, 4);
+    if (at + 12 + length > total_size) {
+      throw InputError(what + ": corrupt PNG (chunk '" + type + "' claims " +
+                       std::to_string(length) + " bytes, past the end of the " +
+                       std::to_string(total_size) + "-byte file)");
+    }
+    if (type == "IEND") break;
+    at += 12 + length;
+  }
   return cv::Size2l(Big32(head, 16), Big32(head, 20));
 }
 
@@ -56,9 +70,29 @@ std::optional<cv::Size2l> JpegSize(const std::string& head) {
   return std::nullopt;
 }
 
+// An EXR channel list: name, pixel type (0-2), 4 bytes, x and y sampling; an empty name ends it.
+// Only full-resolution channels: a sampling of 0 or -1 made OpenEXR size a line buffer at 1.6 GB.
+void CheckExrChannels(const std::string& head, std::size_t at, std::size_t end,
+                      const std::string& path) {
+  while (at < end && head[at] != '\0') {
+    const std::size_t name_end = head.find('\0', at);
+    if (name_end == std::string::npos || name_end + 17 > end) break;
+    const std::string name = head.substr(at, std::min<std::size_t>(name_end - at, 64));
+    const std::int32_t type = Little32(head, name_end + 1);
+    const std::int32_t x = Little32(head, name_end + 9), y = Little32(head, name_end + 13);
+    if (type < 0 || type > 2 || x != 1 || y != 1) {
+      throw InputError(path + ": unsupported OpenEXR channel '" + name + "' (pixel type " +
+                       std::to_string(type) + ", sampling " + std::to_string(x) + "x" +
+                       std::to_string(y) + "; floorbench reads full-resolution channels)");
+    }
+    at = name_end + 17;
+  }
+}
+
 // OpenEXR: the header's attributes (name, type, size, value) until an empty name; dataWindow is
 // a box2i, xMin yMin xMax yMax, little-endian. Every attribute must fit in the file: OpenEXR
-// allocates what an attribute claims before reading it (a 1 kB file asking for 1.7 GB).
+// allocates what an attribute claims before reading it (a 1 kB file asking for 1.7 GB). The
+// attributes OpenEXR itself reads must have their types, or it falls back on defaults.
 std::optional<cv::Size2l> ExrSize(const std::string& head, std::uintmax_t file_size,
                                   const std::string& path) {
   std::optional<cv::Size2l> size;
@@ -77,6 +111,17 @@ std::optional<cv::Size2l> ExrSize(const std::string& head, std::uintmax_t file_s
                        std::to_string(file_size) + "-byte file)");
     }
     if (value + static_cast<std::size_t>(claimed) > head.size()) return size;
+    static const std::pair<const char*, const char*> kTypes[] = {
+        {"channels", "chlist"},     {"compression", "compression"}, {"dataWindow", "box2i"},
+        {"displayWindow", "box2i"}, {"lineOrder", "lineOrder"},     {"tiles", "tiledesc"}};
+    const std::string type = head.substr(name_end + 1, type_end - name_end - 1);
+    for (const auto& [known, required] : kTypes) {
+      if (name == known && type != required) {
+        throw InputError(path + ": corrupt OpenEXR header (attribute '" + name + "' is of type '" +
+                         type.substr(0, 32) + "', not " + required + ")");
+      }
+    }
+    if (name == "channels") CheckExrChannels(head, value, value + claimed, path);
     if (name == "dataWindow" && claimed == 16) {
       const long long w = 1LL + Little32(head, value + 8) - Little32(head, value);
       const long long h = 1LL + Little32(head, value + 12) - Little32(head, value + 4);
@@ -88,41 +133,67 @@ std::optional<cv::Size2l> ExrSize(const std::string& head, std::uintmax_t file_s
   return size;
 }
 
-// The checks before any decoder sees the file: its extension's signature and header size.
-void CheckHeader(const std::string& path, ImageFormat format) {
+const std::string& Signature(ImageFormat format) {
   static const std::string kPng("\x89PNG\r\n\x1a\n", 8), kJpeg("\xFF\xD8\xFF", 3),
       kExr("\x76\x2f\x31\x01", 4);
-  const std::string& signature = format == ImageFormat::kPng    ? kPng
-                                 : format == ImageFormat::kJpeg ? kJpeg
-                                                                : kExr;
+  return format == ImageFormat::kPng ? kPng : format == ImageFormat::kJpeg ? kJpeg : kExr;
+}
+
+// The checks before any decoder sees an image: its format's signature and header. HEAD is the
+// image's first bytes (all of them, or 64 kB of a file), TOTAL its size, WHAT its name.
+void CheckHead(const std::string& head, std::uintmax_t total, ImageFormat format,
+               const std::string& what) {
   const char* name = format == ImageFormat::kPng    ? "PNG"
                      : format == ImageFormat::kJpeg ? "JPEG"
                                                     : "OpenEXR";
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  const std::uintmax_t file_size = in ? static_cast<std::uintmax_t>(in.tellg()) : 0;
-  in.seekg(0);
-  std::string head(std::size_t{64} << 10, '\0');  // headers sit in the first 64 kB
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  if (head.compare(0, signature.size(), signature) != 0) {
-    throw InputError(path + ": not a " + name +
+  if (head.compare(0, Signature(format).size(), Signature(format)) != 0) {
+    throw InputError(what + ": not a " + name +
                      " file (its first bytes are not the format's signature)");
   }
-  const std::optional<cv::Size2l> size = format == ImageFormat::kPng ? PngSize(head)
+  const std::optional<cv::Size2l> size = format == ImageFormat::kPng ? PngSize(head, total, what)
                                          : format == ImageFormat::kJpeg
                                              ? JpegSize(head)
-                                             : ExrSize(head, file_size, path);
-  if (!size) throw InputError(path + ": corrupt " + name + " header (no image size)");
+                                             : ExrSize(head, total, what);
+  if (!size) throw InputError(what + ": corrupt " + name + " header (no image size)");
   if (size->width > kMaxImageSide || size->height > kMaxImageSide ||
       size->width * size->height > kMaxImagePixels) {
-    throw InputError(path + ": " + std::to_string(size->width) + "x" +
+    throw InputError(what + ": " + std::to_string(size->width) + "x" +
                      std::to_string(size->height) + " pixels is beyond the limit of " +
                      std::to_string(kMaxImageSide) + " a side and " +
                      std::to_string(kMaxImagePixels) + " in all");
   }
 }
 
+void CheckHeader(const std::string& path, ImageFormat format) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::uintmax_t file_size = in ? static_cast<std::uintmax_t>(in.tellg()) : 0;
+  in.seekg(0);
+  std::string head(std::size_t{64} << 10, '\0');  // headers sit in the first 64 kB
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  CheckHead(head, file_size, format, path);
+}
+
 }  // namespace
+
+std::optional<ImageFormat> ImageFormatOfBytes(const std::uint8_t* bytes, std::size_t size) {
+  for (const ImageFormat format : {ImageFormat::kPng, ImageFormat::kJpeg, ImageFormat::kExr}) {
+    const std::string& signature = Signature(format);
+    if (size >= signature.size() &&
+        std::equal(signature.begin(), signature.end(), bytes,
+                   [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; })) {
+      return format;
+    }
+  }
+  return std::nullopt;
+}
+
+void CheckImageBytes(const std::uint8_t* bytes, std::size_t size, ImageFormat format,
+                     const std::string& what) {
+  const std::string head(reinterpret_cast<const char*>(bytes),
+                         std::min<std::size_t>(size, std::size_t{64} << 10));
+  CheckHead(head, size, format, what);
+}
 
 std::optional<ImageFormat> ImageFormatOf(const std::string& path) {
   const std::string ext = AsciiLower(fs::path(path).extension().string());

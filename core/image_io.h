@@ -20,6 +20,14 @@ enum class ImageFormat { kPng, kJpeg, kExr };
 // The format PATH's extension names (.png; .jpg or .jpeg; .exr; in any case), or none.
 std::optional<ImageFormat> ImageFormatOf(const std::string& path);
 
+// The format whose signature BYTES start with, or none.
+std::optional<ImageFormat> ImageFormatOfBytes(const std::uint8_t* bytes, std::size_t size);
+// ReadImage's checks before decoding, on an image held in memory (a glTF texture): FORMAT's
+// signature, a header within the limits, chunks and attributes that fit in SIZE bytes. Throws
+// InputError "WHAT: the problem".
+void CheckImageBytes(const std::uint8_t* bytes, std::size_t size, ImageFormat format,
+                     const std::string& what);
+
 // Reads PATH as it is stored: 8- or 16-bit grey, BGR or BGRA for PNG and JPEG (16-bit samples in
 // host order, palettes expanded, a grey PNG with alpha as BGRA), 32-bit float for EXR (one
 // channel: Y or the file's only one; or B, G, R and A). Throws InputError naming the file and

@@ -17,12 +17,13 @@
 #include <system_error>
 #include <utility>
 
+#include "core/image_io.h"
+
 namespace floorbench::sim {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kMaxImageSide = 16384;
 // tinygltf converts JSON to tinygltf::Value recursively: bound nesting so input cannot blow the
 // stack.
 constexpr int kMaxJsonNesting = 256;
@@ -127,6 +128,20 @@ bool LoadImage(tinygltf::Image* image, const int index, std::string* err, std::s
   if (image->bufferView != -1 && !ImageBytesInBounds(ctx, *image)) {
     if (err != nullptr) *err += name + ": bufferView outside its buffer";
     return false;
+  }
+  // glTF's formats only, checked as files are before stb_image sees them: a PNG's chunk may ask
+  // it for gigabytes, and its other decoders (TGA, PSD, ...) read no glTF file.
+  if (bytes != nullptr && size > 0) {
+    const auto bytes_size = static_cast<std::size_t>(size);
+    const std::optional<ImageFormat> format = ImageFormatOfBytes(bytes, bytes_size);
+    try {
+      if (!format || *format == ImageFormat::kExr) throw InputError(name + ": not a PNG or JPEG");
+      CheckImageBytes(bytes, bytes_size, *format, name);
+    } catch (const InputError& e) {
+      Warn(ctx, e.what());
+      image->image.clear();
+      return true;
+    }
   }
   std::string decode_err;
   if (bytes == nullptr || size <= 0 ||

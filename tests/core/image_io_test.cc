@@ -172,6 +172,25 @@ TEST_F(ImageIoTest, RefusesExrAttributesLargerThanTheFileBeforeDecoding) {
   WriteText("negative.exr", negative);
   EXPECT_NE(Error("negative.exr").find("claims -1 bytes"), std::string::npos);
   EXPECT_EQ(ReadImage(Path("m.exr")).size(), cv::Size(40, 30));  // the unchanged file still reads
+
+  // A channel sampled every -1 pixels made OpenEXR size a line buffer at 1.6 GB; a dataWindow of
+  // another type was ignored for a default one.
+  const std::string kY("Y\0", 2);
+  const std::size_t y = exr.find(kY, exr.find("chlist"));
+  ASSERT_NE(y, std::string::npos);
+  std::string sampled = exr;
+  Put32(&sampled, y + kY.size() + 8, 0xFFFFFFFFu, false);  // xSampling
+  WriteText("sampled.exr", sampled);
+  EXPECT_NE(
+      Error("sampled.exr").find("unsupported OpenEXR channel 'Y' (pixel type 2, sampling -1x1"),
+      std::string::npos)
+      << Error("sampled.exr");
+  std::string retyped = exr;
+  retyped.replace(retyped.find("box2i"), 5, "bo|2i");
+  WriteText("retyped.exr", retyped);
+  EXPECT_NE(Error("retyped.exr").find("attribute 'dataWindow' is of type 'bo|2i', not box2i"),
+            std::string::npos)
+      << Error("retyped.exr");
 }
 
 TEST_F(ImageIoTest, RefusesWrongSignaturesFormatsAndMissingFiles) {
@@ -187,8 +206,30 @@ TEST_F(ImageIoTest, RefusesWrongSignaturesFormatsAndMissingFiles) {
   fs::create_directories(Path("folder.png"));
   EXPECT_NE(Error("folder.png").find("not a regular file"), std::string::npos);
   ASSERT_TRUE(cv::imwrite(Path("d.png"), cv::Mat1w(48, 64, std::uint16_t{1})));
-  WriteText("cut.png", Bytes("d.png").substr(0, 60));
-  EXPECT_NE(Error("cut.png").find("cut.png: cannot be decoded as an image"), std::string::npos);
+  // Cut inside a chunk: refused before decoding, as stb_image reserves what a chunk claims.
+  const std::string png = Bytes("d.png");
+  WriteText("cut.png", png.substr(0, 60));
+  EXPECT_NE(Error("cut.png").find("cut.png: corrupt PNG (chunk 'IDAT' claims"), std::string::npos)
+      << Error("cut.png");
+  // Whole chunks but corrupt data: the decoder's refusal.
+  std::string scrambled = png;
+  const std::size_t idat = png.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  for (std::size_t i = idat + 6; i < idat + 16; ++i) scrambled[i] = char(0xA5);
+  WriteText("scrambled.png", scrambled);
+  EXPECT_NE(Error("scrambled.png").find("scrambled.png: cannot be decoded as an image"),
+            std::string::npos)
+      << Error("scrambled.png");
+  const std::vector<std::uint8_t> bytes(png.begin(), png.end());
+  EXPECT_EQ(ImageFormatOfBytes(bytes.data(), bytes.size()), ImageFormat::kPng);
+  EXPECT_NO_THROW(CheckImageBytes(bytes.data(), bytes.size(), ImageFormat::kPng, "texture"));
+  try {
+    CheckImageBytes(bytes.data(), 60, ImageFormat::kPng, "texture 3");
+    ADD_FAILURE() << "a cut PNG in memory passed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("texture 3: corrupt PNG (chunk 'IDAT' claims"),
+              std::string::npos);
+  }
 }
 
 }  // namespace

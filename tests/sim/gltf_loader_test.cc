@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "tests/testing/cli.h"
 #include "tests/testing/temp_dir_test.h"
 
 namespace floorbench::sim {
@@ -366,8 +367,18 @@ TEST_F(GltfSceneTest, MaterialsAndTextures) {
   pixels(0, 1) = cv::Vec3b(0, 0, 255);  // red
   ASSERT_TRUE(cv::imwrite(Path("texture.png"), pixels));
   WriteText("broken.png", "not a png");
+  // A PNG whose IDAT claims 2 GB (stb_image would reserve it), and a BMP (no glTF format).
+  std::string claims = test::Slurp(Path("texture.png"));
+  const std::size_t idat = claims.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  claims.replace(idat - 4, 4, std::string("\x7f\xff\xff\xf0", 4));
+  WriteText("claims.png", claims);
+  WriteText("bitmap.bmp", std::string("BM") + std::string(60, '\0'));
   Gltf gltf;
-  gltf.doc()["images"] = json::array({{{"uri", "texture.png"}}, {{"uri", "broken.png"}}});
+  gltf.doc()["images"] = json::array({{{"uri", "texture.png"}},
+                                      {{"uri", "broken.png"}},
+                                      {{"uri", "claims.png"}},
+                                      {{"uri", "bitmap.bmp"}}});
   gltf.doc()["textures"] = json::array({{{"source", 0}}, {{"source", 1}}});
   gltf.doc()["materials"] = json::array(
       {{{"name", "painted"},
@@ -391,6 +402,11 @@ TEST_F(GltfSceneTest, MaterialsAndTextures) {
   EXPECT_TRUE(scene.materials[1].no_return);
   EXPECT_TRUE(scene.materials[2].no_return);
   EXPECT_EQ(scene.meshes[0].material, 2);
+  const std::string warnings = ::testing::PrintToString(scene.warnings);
+  EXPECT_NE(warnings.find("image 2: corrupt PNG (chunk 'IDAT' claims 2147483632 bytes"),
+            std::string::npos)
+      << warnings;
+  EXPECT_NE(warnings.find("image 3: not a PNG or JPEG"), std::string::npos) << warnings;
 }
 
 TEST_F(GltfSceneTest, NoScenesUsesRootNodes) {

@@ -146,7 +146,7 @@ TEST_F(CliTest, BadInputsGiveOneLineAndExitTwo) {
   std::ifstream in(good, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), {});
   std::ofstream(P("truncated.png"), std::ios::binary) << bytes.substr(0, bytes.size() / 3);
-  ExpectBadInput(Floorbench(seg + P("truncated.png")), "truncated.png", "cannot be decoded");
+  ExpectBadInput(Floorbench(seg + P("truncated.png")), "truncated.png", "corrupt PNG (chunk");
 
   cv::imwrite(P("eight.png"), cv::Mat1b(480, 640, 100));
   ExpectBadInput(Floorbench(seg + P("eight.png")), "eight.png", "16-bit");
