@@ -72,6 +72,8 @@ void ConfigureFromFlags(benchmark::State& state, const DetectorInfo* info) {
 // In main, after static initialisation has registered every detector.
 void RegisterBenchmarks() {
   for (const DetectorInfo& info : Detectors()) {
+    // Image-pair detectors (homography) are timed on their pair in bench_homography.
+    if (info.input != InputKind::kDepthFrame) continue;
     Configure(benchmark::RegisterBenchmark(("BM_Run/" + info.name).c_str(), Run, &info),
               benchmark::kMillisecond);
     Configure(benchmark::RegisterBenchmark(("BM_Report/" + info.name).c_str(), RunAndReport, &info),
