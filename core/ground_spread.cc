@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace floorbench {
@@ -12,52 +13,91 @@ namespace {
 constexpr double kMadToSigma = 1.4826;  // a Gaussian's sigma over its median absolute deviation
 const double kSqrt12 = std::sqrt(12.0);
 
+// Sum of squares of the x <= gate, and their count, in eight lanes: one double accumulator is a
+// chain of dependent adds, four cycles each.
+void GatedSquares(const float* x, int n, float gate, double* sum, int* count) {
+  constexpr int kLanes = 8;
+  double s[kLanes] = {};
+  int c[kLanes] = {};
+  int i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    for (int k = 0; k < kLanes; ++k) {
+      const double v = x[i + k];
+      const bool in = x[i + k] <= gate;
+      s[k] += in ? v * v : 0.0;
+      c[k] += in;
+    }
+  }
+  double total = 0;
+  int kept = 0;
+  for (; i < n; ++i) {
+    if (x[i] <= gate) total += static_cast<double>(x[i]) * x[i], ++kept;
+  }
+  for (int k = 0; k < kLanes; ++k) total += s[k], kept += c[k];
+  *sum = total;
+  *count = kept;
+}
+
 // The scale of |residuals| r: the median absolute deviation first, which ignores outliers but
 // reads low on quantized depth (most residuals sit on one level), then three times the RMS of
 // those within 4 sigma, which averages over the levels; never below `floor`.
-double RobustScale(std::vector<float>* r, double floor) {
-  std::nth_element(r->begin(), r->begin() + r->size() / 2, r->end());
-  double sigma = std::max(kMadToSigma * (*r)[r->size() / 2], floor);
+double RobustScale(float* r, int size, double floor) {
+  std::nth_element(r, r + size / 2, r + size);
+  double sigma = std::max(kMadToSigma * r[size / 2], floor);
   for (int pass = 0; pass < 3; ++pass) {
+    // The largest float not above the gate: for a float x, x <= it exactly when x <= gate.
     const double gate = 4 * sigma;
+    float gate_f = static_cast<float>(gate);
+    if (static_cast<double>(gate_f) > gate) gate_f = std::nextafter(gate_f, -1.f);
     double sum = 0;
     int n = 0;
-    for (float x : *r) {
-      if (x <= gate) {
-        sum += static_cast<double>(x) * x;
-        ++n;
-      }
-    }
+    GatedSquares(r, size, gate_f, &sum, &n);
     // A Gaussian cut at 4 sigma keeps 99.89 % of its variance.
     sigma = std::max(std::sqrt(sum / std::max(n, 1) / 0.99893), floor);
   }
   return sigma;
 }
 
-// Robust scale per depth bin of the samples.
+// Robust scale per depth bin of the samples, counting-sorted into one array. Ground depths kMaxBins
+// bins or more away (a plane's far end near the horizon) are left out.
 std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
                                  const ThresholdOptions& options, double quantization, int* kept) {
-  std::vector<std::vector<float>> abs_r;
-  std::vector<double> z_sum;
-  *kept = 0;
-  for (const GroundResidual& s : samples) {
-    const auto b = static_cast<std::size_t>(s.z_ground_m / options.bin_m);
-    if (b >= abs_r.size()) {
-      abs_r.resize(b + 1);
-      z_sum.resize(b + 1, 0.0);
-    }
-    abs_r[b].push_back(std::abs(s.residual_m));
-    z_sum[b] += s.z_ground_m;
-    ++*kept;
+  constexpr std::uint32_t kMaxBins = 1 << 16, kNone = ~0u;
+  std::vector<std::uint32_t> bin_of(samples.size());
+  std::vector<int> start;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const double q = samples[i].z_ground_m / options.bin_m;
+    bin_of[i] = q >= 0 && q < kMaxBins ? static_cast<std::uint32_t>(q) : kNone;
+    if (bin_of[i] == kNone) continue;
+    if (bin_of[i] + 2 > start.size()) start.resize(bin_of[i] + 2, 0);
+    ++start[bin_of[i] + 1];
+  }
+  for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  *kept = start.empty() ? 0 : start.back();
+  std::vector<float> abs_r(*kept), z(*kept);
+  std::vector<int> next(start);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (bin_of[i] == kNone) continue;
+    const int k = next[bin_of[i]]++;
+    abs_r[k] = std::abs(samples[i].residual_m);
+    z[k] = samples[i].z_ground_m;
   }
   std::vector<SpreadBin> bins;
-  for (std::size_t b = 0; b < abs_r.size(); ++b) {
-    std::vector<float>& r = abs_r[b];
-    if (static_cast<int>(r.size()) < options.min_bin_samples) continue;
+  for (std::size_t b = 0; b + 1 < start.size(); ++b) {
+    const int first = start[b], count = start[b + 1] - start[b];
+    if (count < options.min_bin_samples) continue;
+    double lanes[4] = {};  // four sums: one would be a chain of dependent adds
+    int k = first;
+    for (; k + 4 <= first + count; k += 4) {
+      for (int l = 0; l < 4; ++l) lanes[l] += z[k + l];
+    }
+    double z_sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for (; k < first + count; ++k) z_sum += z[k];
     SpreadBin bin;
-    bin.count = static_cast<int>(r.size());
-    bin.z_m = z_sum[b] / bin.count;
-    bin.sigma_m = RobustScale(&r, quantization * bin.z_m * bin.z_m / kSqrt12);
+    bin.count = count;
+    bin.z_m = z_sum / count;
+    bin.sigma_m =
+        RobustScale(abs_r.data() + first, count, quantization * bin.z_m * bin.z_m / kSqrt12);
     bins.push_back(bin);
   }
   return bins;
@@ -104,10 +144,6 @@ double GroundSpread::FormSigma(double z_m) const {
 
 double GroundSpread::Sigma(double z_m) const {
   return std::max(FormSigma(z_m), quantization_per_m * z_m * z_m / kSqrt12);
-}
-
-double InitialSpreadGate(double z_m, const ThresholdOptions& options, double focal_px) {
-  return 0.03 + 0.05 * z_m + 6 * options.sensor.QuantizationStep(z_m, focal_px);
 }
 
 GroundSpread FitGroundSpread(std::vector<GroundResidual> samples, const ThresholdOptions& options,

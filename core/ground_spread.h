@@ -45,7 +45,9 @@ GroundSpread FitGroundSpread(std::vector<GroundResidual> samples, const Threshol
 
 // The wide first gate on |residual| at ground depth z, 0.03 m + 0.05 z + 6 quantization steps:
 // 4 sigma of a 1 cm RMS uneven floor seen from 0.6 m up, with a Kinect's noise, at 1-4 m.
-double InitialSpreadGate(double z_m, const ThresholdOptions& options, double focal_px);
+inline double InitialSpreadGate(double z_m, const ThresholdOptions& options, double focal_px) {
+  return 0.03 + 0.05 * z_m + 6 * options.sensor.QuantizationStep(z_m, focal_px);
+}
 
 // Samples every options.sample_stride_px-th pixel of `depth` against the model: ground_depth(u, v)
 // returns the model's ground depth at pixel (u, v) (<= 0 where the model has none, e.g. above the

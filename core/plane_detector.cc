@@ -262,6 +262,12 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
         const int u1 = std::min(u0 + kKnot, cols - 1);
         const float r0 = r1;  // each knot's band serves the spans either side of it
         r1 = relative_band(best[0] * u1 + best[1] * v + best[2]);
+        if (u1 == u0 + kKnot) {  // a whole span: a fixed trip count, vectorised
+          const float step = (r1 - r0) * (1.f / kKnot);  // a power of two: as exact as dividing
+          float* __restrict span = row_rel.data() + u0;
+          for (int j = 0; j < kKnot; ++j) span[j] = r0 + step * static_cast<float>(j);
+          continue;
+        }
         const float step = u1 > u0 ? (r1 - r0) / static_cast<float>(u1 - u0) : 0.f;
         for (int u = u0; u < std::min(u0 + kKnot, cols); ++u) {
           row_rel[u] = r0 + step * static_cast<float>(u - u0);
