@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -93,18 +95,48 @@ Json FrameJson(int i, int shot, double time_s, const FramePose& f, const Shot& s
   return frame;
 }
 
+// One frame's files, rendered: each image and where it goes.
+using FrameFiles = std::vector<std::pair<cv::Mat, std::string>>;
+
 // Colour frame i and the RGB camera's exact truth (one ray per pixel centre, no sensor model).
-void WriteRgbFrame(const Casters& casters, const Shot& s, const RenderJob& job, const FramePose& f,
-                   int i, const std::string& folder, double* exposure) {
+void RenderRgbFrame(const Casters& casters, const Shot& s, const RenderJob& job, const FramePose& f,
+                    int i, const std::string& folder, double* exposure, FrameFiles* files) {
   namespace fs = std::filesystem;
-  const cv::Mat image = RenderRgbImage(casters, s, job, f, i, exposure);
-  WriteImageAtomic(image, (fs::path(folder) / "rgb" / FrameFileName(i)).string());
+  files->emplace_back(RenderRgbImage(casters, s, job, f, i, exposure),
+                      (fs::path(folder) / "rgb" / FrameFileName(i)).string());
   const Eigen::Isometry3d world_from_rgb = f.camera.WorldFromCamera() * s.rig.rgb.DepthFromRgb();
   const CastResult truth = casters.truth().Cast(s.rig.rgb.intrinsics, world_from_rgb);
-  WriteImageAtomic(truth.depth,
-                   (fs::path(folder) / "rgb_depth_gt" / FrameFileName(i, "exr")).string());
-  WriteImageAtomic(truth.labels, (fs::path(folder) / "rgb_labels" / FrameFileName(i)).string());
+  files->emplace_back(truth.depth,
+                      (fs::path(folder) / "rgb_depth_gt" / FrameFileName(i, "exr")).string());
+  files->emplace_back(truth.labels, (fs::path(folder) / "rgb_labels" / FrameFileName(i)).string());
 }
+
+// Writes each frame's files on a thread of its own while the next frame renders (encoding PNG and
+// EXR is a third of a frame's work); at most two frames wait. Errors surface at the next Add or
+// at Finish.
+class FrameWriter {
+ public:
+  void Add(FrameFiles files) {
+    if (pending_.size() >= 2) Next();
+    pending_.push_back(std::async(std::launch::async, [files = std::move(files)] {
+      for (const auto& [image, path] : files) WriteImageAtomic(image, path);
+    }));
+  }
+  void Finish() {
+    while (!pending_.empty()) Next();
+  }
+  ~FrameWriter() {  // after an error elsewhere: let the writes end, report nothing more
+    for (auto& f : pending_) f.wait();
+  }
+
+ private:
+  void Next() {
+    std::future<void> f = std::move(pending_.front());
+    pending_.pop_front();
+    f.get();
+  }
+  std::deque<std::future<void>> pending_;
+};
 
 Json ShotJson(const Shot& s, int first_frame, int frames, double exposure, const RenderJob& job) {
   Json shot = {{"scene", s.scene_path},
@@ -213,6 +245,7 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
   int i = 0;
   // One BVH per scene, however many shots share it.
   std::map<const Scene*, Casters> casters;
+  FrameWriter writer;
   for (std::size_t k = 0; k < shots.size(); ++k) {
     const Shot& s = shots[k];
     Casters& built = casters[s.scene];
@@ -223,20 +256,21 @@ int RenderSequence(const std::vector<Shot>& shots, const RenderJob& job, const s
     for (const FramePose& f : planned[k]) {
       const CastResult exact =
           caster.Cast(job.depth_intrinsics, f.camera.WorldFromCamera(), job.sensor.Cast());
-      const DepthImage sensed = SensedDepth(exact, job, i);
-      WriteDepthPng(sensed, (fs::path(folder) / "depth" / FrameFileName(i)).string());
-      WriteImageAtomic(exact.depth,
-                       (fs::path(folder) / "depth_gt" / FrameFileName(i, "exr")).string());
-      WriteImageAtomic(exact.labels, (fs::path(folder) / "labels" / FrameFileName(i)).string());
-      if (job.render_rgb) {
-        WriteRgbFrame(built, s, job, f, i, folder, &exposure);
-      }
+      FrameFiles files;
+      files.emplace_back(DepthToCounts(SensedDepth(exact, job, i)),
+                         (fs::path(folder) / "depth" / FrameFileName(i)).string());
+      files.emplace_back(exact.depth,
+                         (fs::path(folder) / "depth_gt" / FrameFileName(i, "exr")).string());
+      files.emplace_back(exact.labels, (fs::path(folder) / "labels" / FrameFileName(i)).string());
+      if (job.render_rgb) RenderRgbFrame(built, s, job, f, i, folder, &exposure, &files);
+      writer.Add(std::move(files));
       frames.push_back(FrameJson(i, static_cast<int>(k), times[i], f, s, job));
       ++i;
       if (progress) progress(i, total);
     }
     shot_list.push_back(ShotJson(s, first, i - first, exposure, job));
   }
+  writer.Finish();
   // Shot 0's scene, rig and camera at the top level: most datasets have one shot.
   Json sequence = {{"format", kSequenceFormat},
                    {"scene", shots[0].scene_path},

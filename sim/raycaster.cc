@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -133,6 +134,9 @@ struct RayCaster::Impl {
   RTCScene scene = nullptr;
   std::vector<int> mesh_of_geometry;  // Embree geometry ID -> Scene::meshes index
   std::string error;
+  // The scene's textures mip-mapped, made on first use: only filtered shading needs them.
+  std::once_flag mips_once;
+  std::vector<MipTexture> mips;
   ~Impl() {
     if (scene != nullptr) rtcReleaseScene(scene);
     if (device != nullptr) rtcReleaseDevice(device);
@@ -276,14 +280,24 @@ void RayCaster::ForEachTile(const CameraIntrinsics& k, const Tile& tile) const {
   });
 }
 
+// What one call of Shade, ShadeSamples or ShadePoints shades with.
+struct RayCaster::ShadeJob {
+  CameraIntrinsics k;
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d origin;
+  const std::vector<Light>* lights = nullptr;
+  ShadeOptions options;
+  float footprint_px = 0;                         // 0: textures point-sampled
+  const std::vector<MipTexture>* mips = nullptr;  // set when footprint_px > 0
+  // A directional light is the same at every point: sampled once (directional[l] set).
+  std::vector<LightSample> at_any_point;
+  std::vector<bool> directional;
+};
+
 template <int N>
-void RayCaster::ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
-                          const std::vector<Light>& lights, const ShadeOptions& options, int x0,
-                          int y0, int x1, int y1, cv::Mat3f* out) const {
+void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* ys, int count,
+                            ShadedSample* out) const {
   using P = Packet<N>;
-  const FlushDenormals flush;
-  const Eigen::Matrix3d rotation = world_from_camera.linear();
-  const Eigen::Vector3d origin = world_from_camera.translation();
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -293,86 +307,209 @@ void RayCaster::ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& wo
   alignas(64) typename P::Ray shadow;
   Eigen::Vector3d point[N], normal[N], irradiance[N], arriving[N];
   Eigen::Vector3f albedo[N];
-  for (int by = y0; by < y1; by += P::kHeight) {
-    for (int bx = x0; bx < x1; bx += P::kWidth) {
-      SetPrimaryRays<P>(k, rotation, origin, bx, by, x1, y1, valid, &rh);
-      P::Intersect(valid, impl_->scene, &context, &rh);
-      bool any = false;
-      for (int i = 0; i < N; ++i) {
-        if (valid[i] == 0 || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
-          valid[i] = 0;
-          continue;
-        }
-        any = true;
-        const Mesh& mesh = scene_.meshes[impl_->mesh_of_geometry[rh.hit.geomID[i]]];
-        const Eigen::Vector3d d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
-        Eigen::Vector3d n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
-        n.normalize();
-        if (n.dot(d) > 0) n = -n;  // the side the camera sees
-        normal[i] = n;
-        // Off the surface along its normal, so occlusion rays do not hit their own triangle;
-        // a few float ULPs of the position, so it holds far from the origin too.
-        const Eigen::Vector3d hit = origin + static_cast<double>(rh.ray.tfar[i]) * d;
-        point[i] = hit + (1e-4 + 5e-7 * hit.cwiseAbs().maxCoeff()) * n;
-        albedo[i] = SurfaceAlbedo(scene_, mesh, static_cast<int>(rh.hit.primID[i]), rh.hit.u[i],
-                                  rh.hit.v[i]);
-        irradiance[i] = Eigen::Vector3d::Constant(options.ambient_lux);
+  for (int i = 0; i < N; ++i) {
+    // Lanes past `count` repeat the first point, masked off.
+    const int p = i < count ? i : 0;
+    valid[i] = i < count ? -1 : 0;
+    const Eigen::Vector3d d = job.rotation * job.k.Ray(xs[p], ys[p]);
+    SetRay(job.origin, d, kInf, i, &rh.ray);
+    rh.ray.tnear[i] = 0.f;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  P::Intersect(valid, impl_->scene, &context, &rh);
+  const float focal = static_cast<float>(0.5 * (job.k.fx + job.k.fy));
+  bool any = false;
+  for (int i = 0; i < count; ++i) {
+    out[i] = {{0, 0, 0}, ShadedSample::kNoSurface, 0, {0, 0, 0}, 0, 0, 0};
+    if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+      valid[i] = 0;
+      continue;
+    }
+    any = true;
+    const Mesh& mesh = scene_.meshes[impl_->mesh_of_geometry[rh.hit.geomID[i]]];
+    const Eigen::Vector3d d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+    Eigen::Vector3d n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+    n.normalize();
+    if (n.dot(d) > 0) n = -n;  // the side the camera sees
+    normal[i] = n;
+    // Off the surface along its normal, so occlusion rays do not hit their own triangle;
+    // a few float ULPs of the position, so it holds far from the origin too.
+    const Eigen::Vector3d hit = job.origin + static_cast<double>(rh.ray.tfar[i]) * d;
+    point[i] = hit + (1e-4 + 5e-7 * hit.cwiseAbs().maxCoeff()) * n;
+    float footprint_m = 0.f;
+    if (job.footprint_px > 0) {
+      // The patch a sample stands for: footprint_px pixels at its depth, its long side
+      // stretched by the incidence; filtered over that side, as GPUs pick a mip level.
+      const double cosine = std::max(std::abs(n.dot(d)) / d.norm(), 1e-3);
+      footprint_m = static_cast<float>(job.footprint_px * rh.ray.tfar[i] / focal / cosine);
+    }
+    albedo[i] = SurfaceAlbedo(scene_, mesh, static_cast<int>(rh.hit.primID[i]), rh.hit.u[i],
+                              rh.hit.v[i], job.mips, footprint_m, &out[i].texels);
+    irradiance[i] = Eigen::Vector3d::Constant(job.options.ambient_lux);
+    out[i].surface = rh.hit.geomID[i];
+    for (int a = 0; a < 3; ++a) out[i].normal[a] = static_cast<float>(n[a]);
+    out[i].plane_m = static_cast<float>(n.dot(hit));
+    out[i].depth_m = rh.ray.tfar[i];
+  }
+  if (!any) return;
+  const std::vector<Light>& lights = *job.lights;
+  for (std::size_t l = 0; l < lights.size(); ++l) {
+    for (int i = 0; i < N; ++i) {
+      shadow_valid[i] = 0;
+      if (valid[i] == 0) continue;
+      const LightSample sample =
+          job.directional[l] ? job.at_any_point[l] : SampleLight(lights[l], point[i]);
+      const double cosine = normal[i].dot(sample.to_light);
+      arriving[i] = sample.irradiance * std::max(0.0, cosine);
+      if (!(cosine > 0) || !(sample.irradiance.maxCoeff() > 0)) continue;
+      if (!job.options.shadows) {
+        irradiance[i] += arriving[i];
+        if (l < 32) out[i].lit |= 1u << l;
+        continue;
       }
-      if (!any) continue;
-      for (const Light& light : lights) {
-        for (int i = 0; i < N; ++i) {
-          shadow_valid[i] = 0;
-          if (valid[i] == 0) continue;
-          const LightSample sample = SampleLight(light, point[i]);
-          const double cosine = normal[i].dot(sample.to_light);
-          arriving[i] = sample.irradiance * std::max(0.0, cosine);
-          if (!(cosine > 0) || !(sample.irradiance.maxCoeff() > 0)) continue;
-          if (!options.shadows) {
-            irradiance[i] += arriving[i];
-            continue;
-          }
-          shadow_valid[i] = -1;
-          const float tfar = std::isinf(sample.distance_m)
-                                 ? kInf
-                                 : static_cast<float>(sample.distance_m) * (1.f - 1e-5f);
-          SetRay(point[i], sample.to_light, tfar, i, &shadow);
-        }
-        if (!options.shadows ||
-            std::none_of(shadow_valid, shadow_valid + N, [](int m) { return m; })) {
-          continue;
-        }
-        P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
-        for (int i = 0; i < N; ++i) {
-          if (shadow_valid[i] != 0 && shadow.tfar[i] >= 0.f) irradiance[i] += arriving[i];
-        }
-      }
-      for (int i = 0; i < N; ++i) {
-        if (valid[i] == 0) continue;
-        const int u = bx + i % P::kWidth, v = by + i / P::kWidth;
-        const Eigen::Vector3f radiance =
-            albedo[i].cwiseProduct(irradiance[i].template cast<float>()) /
-            std::numbers::pi_v<float>;
-        (*out)(v, u) = cv::Vec3f(radiance.x(), radiance.y(), radiance.z());
+      shadow_valid[i] = -1;
+      const float tfar = std::isinf(sample.distance_m)
+                             ? kInf
+                             : static_cast<float>(sample.distance_m) * (1.f - 1e-5f);
+      SetRay(point[i], sample.to_light, tfar, i, &shadow);
+    }
+    if (!job.options.shadows ||
+        std::none_of(shadow_valid, shadow_valid + N, [](int m) { return m; })) {
+      continue;
+    }
+    P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
+    for (int i = 0; i < N; ++i) {
+      if (shadow_valid[i] != 0 && shadow.tfar[i] >= 0.f) {
+        irradiance[i] += arriving[i];
+        if (l < 32) out[i].lit |= 1u << l;
       }
     }
   }
+  for (int i = 0; i < count; ++i) {
+    if (valid[i] == 0) continue;
+    const Eigen::Vector3f radiance =
+        albedo[i].cwiseProduct(irradiance[i].template cast<float>()) / std::numbers::pi_v<float>;
+    for (int a = 0; a < 3; ++a) out[i].radiance[a] = radiance[a];
+  }
+}
+
+void RayCaster::ShadeRun(const ShadeJob& job, const float* xs, const float* ys, int count,
+                         ShadedSample* out) const {
+  const int n = packet_width_;
+  for (int i = 0; i < count; i += n) {
+    const int m = std::min(n, count - i);
+    if (n == 16) {
+      ShadePacket<16>(job, xs + i, ys + i, m, out + i);
+    } else if (n == 8) {
+      ShadePacket<8>(job, xs + i, ys + i, m, out + i);
+    } else {
+      ShadePacket<4>(job, xs + i, ys + i, m, out + i);
+    }
+  }
+}
+
+template <typename Sink>
+void RayCaster::ShadeGrid(const ShadeJob& job, const Sink& sink) const {
+  // Packets are blocks of the image (4 x 4 for 16 rays), the most coherent rays.
+  const int w = packet_width_ == 4 ? 2 : 4, h = packet_width_ / w;
+  ForEachTile(job.k, [&](int x0, int y0, int x1, int y1) {
+    const FlushDenormals flush;
+    float xs[16], ys[16];
+    int us[16], vs[16];
+    ShadedSample shaded[16];
+    for (int by = y0; by < y1; by += h) {
+      for (int bx = x0; bx < x1; bx += w) {
+        int m = 0;
+        for (int v = by; v < std::min(by + h, y1); ++v) {
+          for (int u = bx; u < std::min(bx + w, x1); ++u, ++m) {
+            xs[m] = static_cast<float>(us[m] = u);
+            ys[m] = static_cast<float>(vs[m] = v);
+          }
+        }
+        ShadeRun(job, xs, ys, m, shaded);
+        for (int i = 0; i < m; ++i) sink(us[i], vs[i], shaded[i]);
+      }
+    }
+  });
+}
+
+ShadedSamples RayCaster::ShadeSamples(const CameraIntrinsics& k,
+                                      const Eigen::Isometry3d& world_from_camera,
+                                      const std::vector<Light>& lights, float footprint_px,
+                                      const ShadeOptions& options) const {
+  k.Check();
+  options.Check();
+  const ShadeJob job = MakeJob(k, world_from_camera, lights, footprint_px, options);
+  auto out =
+      std::make_unique_for_overwrite<ShadedSample[]>(static_cast<std::size_t>(k.width) * k.height);
+  ShadeGrid(job, [&](int u, int v, const ShadedSample& s) { out[v * k.width + u] = s; });
+  return out;
+}
+
+ShadedSamples RayCaster::ShadePoints(const CameraIntrinsics& k,
+                                     const Eigen::Isometry3d& world_from_camera,
+                                     const std::vector<Light>& lights,
+                                     const std::vector<Eigen::Vector2f>& points, float footprint_px,
+                                     const ShadeOptions& options) const {
+  k.Check();
+  options.Check();
+  const ShadeJob job = MakeJob(k, world_from_camera, lights, footprint_px, options);
+  auto out = std::make_unique_for_overwrite<ShadedSample[]>(points.size());
+  constexpr int kChunk = 256;  // points per task: a multiple of every packet width
+  const int chunks = static_cast<int>((points.size() + kChunk - 1) / kChunk);
+  ParallelFor(0, chunks, [&](int c) {
+    float xs[kChunk], ys[kChunk];
+    const int first = c * kChunk;
+    const int m = std::min<int>(kChunk, static_cast<int>(points.size()) - first);
+    for (int i = 0; i < m; ++i) {
+      xs[i] = points[first + i].x();
+      ys[i] = points[first + i].y();
+    }
+    const FlushDenormals flush;
+    ShadeRun(job, xs, ys, m, out.get() + first);
+  });
+  return out;
 }
 
 cv::Mat3f RayCaster::Shade(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
                            const std::vector<Light>& lights, const ShadeOptions& options) const {
   k.Check();
   options.Check();
-  cv::Mat3f out(k.height, k.width, cv::Vec3f(0, 0, 0));
-  ForEachTile(k, [&](int x0, int y0, int x1, int y1) {
-    if (packet_width_ == 16) {
-      ShadeTile<16>(k, world_from_camera, lights, options, x0, y0, x1, y1, &out);
-    } else if (packet_width_ == 8) {
-      ShadeTile<8>(k, world_from_camera, lights, options, x0, y0, x1, y1, &out);
-    } else {
-      ShadeTile<4>(k, world_from_camera, lights, options, x0, y0, x1, y1, &out);
-    }
-  });
+  cv::Mat3f out(k.height, k.width);
+  ShadeGrid(MakeJob(k, world_from_camera, lights, 0.f, options),
+            [&](int u, int v, const ShadedSample& s) {
+              out(v, u) = cv::Vec3f(s.radiance[0], s.radiance[1], s.radiance[2]);
+            });
   return out;
+}
+
+RayCaster::ShadeJob RayCaster::MakeJob(const CameraIntrinsics& k,
+                                       const Eigen::Isometry3d& world_from_camera,
+                                       const std::vector<Light>& lights, float footprint_px,
+                                       const ShadeOptions& options) const {
+  if (!(footprint_px >= 0) || !std::isfinite(footprint_px)) {
+    throw std::invalid_argument("RayCaster: footprint_px must be finite and >= 0");
+  }
+  ShadeJob job;
+  job.k = k;
+  job.rotation = world_from_camera.linear();
+  job.origin = world_from_camera.translation();
+  job.lights = &lights;
+  job.options = options;
+  job.footprint_px = footprint_px;
+  for (const Light& light : lights) {
+    job.directional.push_back(light.type == Light::Type::kDirectional);
+    job.at_any_point.push_back(SampleLight(light, Eigen::Vector3d::Zero()));
+  }
+  if (footprint_px > 0) {
+    std::call_once(impl_->mips_once, [&] {
+      for (const cv::Mat3b& texture : scene_.textures)
+        impl_->mips.push_back(BuildMipTexture(texture));
+    });
+    job.mips = &impl_->mips;
+  }
+  return job;
 }
 
 CastResult RayCaster::Cast(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,

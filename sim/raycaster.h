@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -37,6 +38,22 @@ struct ShadeOptions {
   void Check() const;
 };
 
+// One shaded camera sample, with what tells a surface's inside from an edge: the surface it hit,
+// that surface's plane and the lights that reach the point.
+// Trivially constructible, so a frame's worth is allocated without being written twice; the
+// caster sets every field.
+struct ShadedSample {
+  static constexpr std::uint32_t kNoSurface = 0xFFFFFFFFu;
+  float radiance[3];      // linear R, G, B
+  std::uint32_t surface;  // the mesh (Embree geometry) hit, kNoSurface for none
+  std::uint32_t lit;      // bit l: light l (of the first 32) reaches the point
+  float normal[3];        // unit, towards the camera
+  float plane_m;          // normal . point: with the normal, the hit's plane
+  float depth_m;          // z-depth of the hit
+  float texels;           // the footprint's side in texels of the surface's texture (0: none)
+};
+using ShadedSamples = std::unique_ptr<ShadedSample[]>;
+
 class RayCaster {
  public:
   // Builds the BVH. `scene` must outlive the caster. Throws std::invalid_argument for a mesh
@@ -56,6 +73,21 @@ class RayCaster {
   cv::Mat3f Shade(const CameraIntrinsics& intrinsics, const Eigen::Isometry3d& world_from_camera,
                   const std::vector<Light>& lights, const ShadeOptions& options = {}) const;
 
+  // Every pixel's sample, row-major (width x height): Shade's rays (one per pixel centre) with each
+  // sample's texture filtered over footprint_px pixels (0: point-sampled, exactly Shade).
+  ShadedSamples ShadeSamples(const CameraIntrinsics& intrinsics,
+                             const Eigen::Isometry3d& world_from_camera,
+                             const std::vector<Light>& lights, float footprint_px,
+                             const ShadeOptions& options = {}) const;
+  // Shades the camera rays through image points (x, y), in pixels of `intrinsics` (pixel centres
+  // at whole numbers), in packets of the points' order, in parallel. Each sample's texture is
+  // filtered over a patch footprint_px pixels wide (mip-mapped; 0 point-samples as Shade does).
+  ShadedSamples ShadePoints(const CameraIntrinsics& intrinsics,
+                            const Eigen::Isometry3d& world_from_camera,
+                            const std::vector<Light>& lights,
+                            const std::vector<Eigen::Vector2f>& points, float footprint_px,
+                            const ShadeOptions& options = {}) const;
+
   int PacketWidth() const { return packet_width_; }
   const Scene& scene() const { return scene_; }
 
@@ -64,10 +96,17 @@ class RayCaster {
   template <int N>
   void CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
                 const CastOptions& options, int x0, int y0, int x1, int y1, CastResult* out) const;
+  struct ShadeJob;
+  ShadeJob MakeJob(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
+                   const std::vector<Light>& lights, float footprint_px,
+                   const ShadeOptions& options) const;
   template <int N>
-  void ShadeTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
-                 const std::vector<Light>& lights, const ShadeOptions& options, int x0, int y0,
-                 int x1, int y1, cv::Mat3f* out) const;
+  void ShadePacket(const ShadeJob& job, const float* xs, const float* ys, int count,
+                   ShadedSample* out) const;
+  template <typename Sink>  // sink(u, v, sample) for every pixel
+  void ShadeGrid(const ShadeJob& job, const Sink& sink) const;
+  void ShadeRun(const ShadeJob& job, const float* xs, const float* ys, int count,
+                ShadedSample* out) const;
   template <typename Tile>
   void ForEachTile(const CameraIntrinsics& k, const Tile& tile) const;
 

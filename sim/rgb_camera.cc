@@ -5,10 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
-#include <random>
 
 #include "core/types.h"
 #include "sim/json_fields.h"
+#include "sim/noise.h"
 #include "sim/parallel.h"
 #include "sim/shading.h"
 
@@ -79,7 +79,7 @@ RgbCamera ReadRgbCamera(const Json& j, const std::string& source) {
   if (!j.is_object()) throw InputError(source + ": rgb_camera must be a JSON object");
   JsonOnlyKeys(j,
                {"fx", "fy", "cx", "cy", "width", "height", "offset_m", "rotation_deg",
-                "ambient_lux", "shadows", "supersample", "exposure", "noise_sigma"},
+                "ambient_lux", "shadows", "supersample", "adaptive", "exposure", "noise_sigma"},
                source);
   RgbCamera c;
   CameraIntrinsics& k = c.intrinsics;
@@ -105,6 +105,12 @@ RgbCamera ReadRgbCamera(const Json& j, const std::string& source) {
     if (!j["shadows"].is_boolean()) throw InputError(source + ": 'shadows' must be true or false");
     c.shadows = j["shadows"].get<bool>();
   }
+  if (j.contains("adaptive")) {
+    if (!j["adaptive"].is_boolean()) {
+      throw InputError(source + ": 'adaptive' must be true or false");
+    }
+    c.adaptive = j["adaptive"].get<bool>();
+  }
   const double supersample = JsonNumber(j, "supersample", c.supersample, source);
   if (supersample != std::floor(supersample) || supersample < 1 || supersample > 8) {
     throw InputError(source + ": 'supersample' must be a whole number in 1..8");
@@ -125,10 +131,111 @@ Json RgbCameraJson(const RgbCamera& c) {
             {"ambient_lux", c.ambient_lux},
             {"shadows", c.shadows},
             {"supersample", c.supersample},
+            {"adaptive", c.adaptive},
             {"exposure", c.exposure},
             {"noise_sigma", c.noise_sigma}});
   return j;
 }
+
+namespace {
+
+// Two samples of one surface patch: the same mesh, plane, lights and, where a pixel covers about a
+// texel, colour. Where neighbours are not, an edge, a crease, a shadow boundary or a texture's
+// edge crosses their pixels.
+bool SamePatch(const ShadedSample& a, const ShadedSample& b) {
+  if (a.surface != b.surface || a.lit != b.lit) return false;
+  if (a.surface == ShadedSample::kNoSurface) return true;
+  const float tolerance = 1e-3f + 0.01f * std::max(a.depth_m, b.depth_m);
+  const float cosine =
+      a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1] + a.normal[2] * b.normal[2];
+  if (std::abs(a.plane_m - b.plane_m) > tolerance || !(cosine > 0.9995f)) return false;
+  // A texture edge: a pixel covering about a texel (finer, bilinear is smooth at pixel scale;
+  // coarser, mip-mapping filters) next to one of another colour, which one sample would alias.
+  const float texels = std::max(a.texels, b.texels);
+  if (texels < 0.5f || texels > 4.f) return true;
+  for (int c = 0; c < 3; ++c) {
+    const float hi = std::max(a.radiance[c], b.radiance[c]);
+    if (std::abs(a.radiance[c] - b.radiance[c]) > 0.1f * hi) return false;
+  }
+  return true;
+}
+
+// Pixels whose 3 x 3 neighbourhood holds more than one patch. Each pixel tests its right and three
+// lower neighbours (bits of `split`), then takes the bits that name it: rows run in parallel, each
+// writing its own.
+std::vector<int> EdgePixels(const ShadedSample* s, int cols, int rows) {
+  enum : std::uint8_t { kRight = 1, kDown = 2, kDownRight = 4, kDownLeft = 8 };
+  const std::size_t size = static_cast<std::size_t>(cols) * rows;
+  std::vector<std::uint8_t> split(size, 0), edge(size, 0);
+  ParallelFor(0, rows, [&](int v) {
+    for (int u = 0; u < cols; ++u) {
+      const int i = v * cols + u;
+      std::uint8_t bits = 0;
+      if (u + 1 < cols && !SamePatch(s[i], s[i + 1])) bits |= kRight;
+      if (v + 1 < rows) {
+        if (!SamePatch(s[i], s[i + cols])) bits |= kDown;
+        if (u + 1 < cols && !SamePatch(s[i], s[i + cols + 1])) bits |= kDownRight;
+        if (u > 0 && !SamePatch(s[i], s[i + cols - 1])) bits |= kDownLeft;
+      }
+      split[i] = bits;
+    }
+  });
+  ParallelFor(0, rows, [&](int v) {
+    for (int u = 0; u < cols; ++u) {
+      const int i = v * cols + u;
+      bool e = split[i] != 0 || (u > 0 && (split[i - 1] & kRight));
+      if (v > 0) {
+        e = e || (split[i - cols] & kDown) || (u > 0 && (split[i - cols - 1] & kDownRight)) ||
+            (u + 1 < cols && (split[i - cols + 1] & kDownLeft));
+      }
+      edge[i] = e;
+    }
+  });
+  std::vector<int> pixels;
+  for (int i = 0; i < static_cast<int>(size); ++i) {
+    if (edge[i]) pixels.push_back(i);
+  }
+  return pixels;
+}
+
+// One filtered sample per pixel, then n x n box-filtered samples on edge pixels only.
+cv::Mat3f RenderAdaptive(const RayCaster& caster, const CameraIntrinsics& k,
+                         const Eigen::Isometry3d& world_from_rgb, const std::vector<Light>& lights,
+                         const ShadeOptions& options, int n) {
+  const ShadedSamples centre = caster.ShadeSamples(k, world_from_rgb, lights, 1.f, options);
+  cv::Mat3f out(k.height, k.width);
+  ParallelFor(0, k.height, [&](int v) {
+    for (int u = 0; u < k.width; ++u) {
+      const float* r = centre[v * k.width + u].radiance;
+      out(v, u) = cv::Vec3f(r[0], r[1], r[2]);
+    }
+  });
+  if (n == 1) return out;
+  const std::vector<int> edges = EdgePixels(centre.get(), k.width, k.height);
+  std::vector<Eigen::Vector2f> points;
+  points.reserve(edges.size() * n * n);
+  for (const int i : edges) {
+    const float u = static_cast<float>(i % k.width), v = static_cast<float>(i / k.width);
+    for (int y = 0; y < n; ++y) {
+      for (int x = 0; x < n; ++x) {
+        points.emplace_back(u - 0.5f + (x + 0.5f) / n, v - 0.5f + (y + 0.5f) / n);
+      }
+    }
+  }
+  const ShadedSamples fine =
+      caster.ShadePoints(k, world_from_rgb, lights, points, 1.f / n, options);
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    cv::Vec3f sum(0, 0, 0);
+    for (int j = 0; j < n * n; ++j) {
+      const float* r = fine[e * n * n + j].radiance;
+      sum += cv::Vec3f(r[0], r[1], r[2]);
+    }
+    out(edges[e] / k.width, edges[e] % k.width) = sum / static_cast<float>(n * n);
+  }
+  return out;
+}
+
+}  // namespace
 
 cv::Mat3f RenderRadiance(const RayCaster& caster, const RgbCamera& camera,
                          const Eigen::Isometry3d& world_from_rgb,
@@ -139,6 +246,9 @@ cv::Mat3f RenderRadiance(const RayCaster& caster, const RgbCamera& camera,
   options.ambient_lux = camera.ambient_lux;
   options.shadows = camera.shadows;
   const int n = camera.supersample;
+  if (camera.adaptive) {
+    return RenderAdaptive(caster, camera.intrinsics, world_from_rgb, used, options, n);
+  }
   const cv::Mat3f fine =
       caster.Shade(ScaledIntrinsics(camera.intrinsics, n), world_from_rgb, used, options);
   if (n == 1) return fine;
@@ -184,20 +294,30 @@ cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sig
   }();
   cv::Mat3b out(radiance.rows, radiance.cols);
   const auto scale = static_cast<float>(exposure * kSteps);
+  const auto sigma = static_cast<float>(noise_sigma);
   // One generator per row, seeded by the row: the same image whatever the thread count.
   ParallelFor(0, radiance.rows, [&](int v) {
-    std::mt19937 rng(seed ^ (0x9e3779b9u * static_cast<std::uint32_t>(v + 1)));
-    std::normal_distribution<float> noise(0.f, static_cast<float>(noise_sigma));
-    for (int u = 0; u < radiance.cols; ++u) {
-      const cv::Vec3f& p = radiance(v, u);
-      cv::Vec3b& q = out(v, u);
-      for (int c = 0; c < 3; ++c) {
-        float x = std::clamp(p[c] * scale, 0.f, static_cast<float>(kSteps));
-        if (!(x >= 0.f)) x = 0.f;  // NaN (0 * inf light) reads black
-        float level = encode[static_cast<std::size_t>(x + 0.5f)];
-        if (noise_sigma > 0) level += noise(rng);
-        q[2 - c] = cv::saturate_cast<std::uint8_t>(level);
-      }
+    RowNoise noise(seed, v);
+    const int n = 3 * radiance.cols;
+    const float* __restrict in = radiance.ptr<float>(v);
+    std::uint8_t* __restrict row = out.ptr<std::uint8_t>(v);
+    std::vector<float> level(n);
+    for (int i = 0; i < n; ++i) {
+      float x = std::clamp(in[i] * scale, 0.f, static_cast<float>(kSteps));
+      if (!(x >= 0.f)) x = 0.f;  // NaN (0 * inf light) reads black
+      level[i] = encode[static_cast<std::size_t>(x + 0.5f)];
+    }
+    if (sigma > 0) {
+      for (int i = 0; i < n; ++i) level[i] += sigma * noise.Gaussian();
+    }
+    // R, G, B in, B, G, R out; rounded as cv::saturate_cast rounds, clamped without branches.
+    const auto to_byte = [](float x) {
+      return static_cast<std::uint8_t>(std::clamp(cvRound(x), 0, 255));
+    };
+    for (int i = 0; i < n; i += 3) {
+      row[i] = to_byte(level[i + 2]);
+      row[i + 1] = to_byte(level[i + 1]);
+      row[i + 2] = to_byte(level[i]);
     }
   });
   return out;

@@ -27,17 +27,21 @@ struct RgbCamera {
   double ambient_lux = 50.0;  // uniform ambient irradiance added to the lights'
   bool shadows = true;        // hard shadows by occlusion rays
   int supersample = 2;        // n x n rays per pixel, box-filtered
-  double exposure = 0.0;      // linear radiance to [0, 1]; 0: set from the first frame
-  double noise_sigma = 2.0;   // Gaussian sensor noise in 8-bit levels
-  void Check() const;         // throws OptionError naming the key, as in an "rgb_camera" object
+  // Supersamples only pixels an edge, crease, shadow boundary or texture edge crosses, and filters
+  // textures over each sample's footprint (mip-mapped); false: every pixel n x n, textures
+  // point-sampled (docs/simulator.md compares them).
+  bool adaptive = false;
+  double exposure = 0.0;     // linear radiance to [0, 1]; 0: set from the first frame
+  double noise_sigma = 2.0;  // Gaussian sensor noise in 8-bit levels
+  void Check() const;        // throws OptionError naming the key, as in an "rgb_camera" object
 
   // Rigid transform from RGB camera coordinates to depth camera coordinates.
   Eigen::Isometry3d DepthFromRgb() const;
 };
 
 // Reads the keys of an "rgb_camera" object (fx, fy, cx, cy, width, height, offset_m [x, y, z],
-// rotation_deg [x, y, z], ambient_lux, shadows, supersample, exposure, noise_sigma); absent keys
-// keep the defaults. Throws InputError naming `source` and the key.
+// rotation_deg [x, y, z], ambient_lux, shadows, supersample, adaptive, exposure, noise_sigma);
+// absent keys keep the defaults. Throws InputError naming `source` and the key.
 RgbCamera ReadRgbCamera(const nlohmann::json& j, const std::string& source);
 nlohmann::json RgbCameraJson(const RgbCamera& camera);
 

@@ -16,6 +16,8 @@
 #include "core/depth_io.h"
 #include "core/image_io.h"
 #include "core/kinect_raw.h"
+#include "sim/noise.h"
+#include "sim/parallel.h"
 
 namespace floorbench::sim {
 namespace {
@@ -402,20 +404,19 @@ DepthImage ApplySensorModel(const CastResult& exact, const DepthSensorModel& mod
   model.Check();
   const int rows = exact.depth.rows, cols = exact.depth.cols;
   DepthImage out(rows, cols, 0.f);
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double fb = k.fx * model.baseline_m;
   const double min_cos = std::cos(model.max_incidence_deg * std::numbers::pi / 180) - 1e-12;
   // Distortion off costs one predictable branch per pixel; on, the pattern is cached per size.
   const cv::Mat1f pattern = CachedPattern(model, cols, rows);
   const bool distorted = !pattern.empty();
   const double px_per_unit = cols / (kNativeWidthPx * kUnitsPerNativePx);
-  for (int v = 0; v < rows; ++v) {
+  // A stream per row, each pixel drawing the same four numbers whatever it uses: the image
+  // depends on the seed alone, rows render in parallel.
+  ParallelFor(0, rows, [&](int v) {
+    RowNoise rng(seed, v);
     for (int u = 0; u < cols; ++u) {
-      // Draws happen for every pixel in a fixed order, so outputs depend only on the seed.
-      const double jitter_u = gauss(rng), jitter_v = gauss(rng), noise = gauss(rng);
-      const double drop = uniform(rng);
+      const double jitter_u = rng.Gaussian(), jitter_v = rng.Gaussian(), noise = rng.Gaussian();
+      const double drop = rng.Uniform();
       int su = u, sv = v;
       if (model.lateral_jitter_px > 0) {
         su = std::clamp(static_cast<int>(std::lround(u + model.lateral_jitter_px * jitter_u)), 0,
@@ -440,7 +441,7 @@ DepthImage ApplySensorModel(const CastResult& exact, const DepthSensorModel& mod
       }
       if (d > 0) out(v, u) = static_cast<float>(fb / d);
     }
-  }
+  });
   if (model.validity_window_px > 0) ApplyValidityWindow(model, &out);
   return out;
 }

@@ -18,10 +18,8 @@ const std::array<float, 256>& SrgbTable() {
   return table;
 }
 
-int Wrap(int i, int n) {
-  const int r = i % n;
-  return r < 0 ? r + n : r;
-}
+// i in [-1, n]: the texel REPEAT puts there.
+int Wrap(int i, int n) { return i < 0 ? n - 1 : (i >= n ? 0 : i); }
 
 }  // namespace
 
@@ -45,10 +43,10 @@ Eigen::Vector3f SampleTexture(const cv::Mat3b& bgr, const Eigen::Vector2f& uv) {
   const float y = fv * static_cast<float>(bgr.rows) - 0.5f;
   const float fx = std::floor(x), fy = std::floor(y);
   const float ax = x - fx, ay = y - fy;
-  // Far-off UVs would overflow int; the fractional part is all REPEAT keeps.
-  const int x0 = Wrap(static_cast<int>(std::fmod(fx, static_cast<float>(bgr.cols))), bgr.cols);
-  const int y0 = Wrap(static_cast<int>(std::fmod(fy, static_cast<float>(bgr.rows))), bgr.rows);
-  const int x1 = (x0 + 1) % bgr.cols, y1 = (y0 + 1) % bgr.rows;
+  // fu, fv in [0, 1) put fx, fy in [-1, size - 1]: REPEAT wraps by comparison, not division.
+  const int x0 = Wrap(static_cast<int>(fx), bgr.cols);
+  const int y0 = Wrap(static_cast<int>(fy), bgr.rows);
+  const int x1 = x0 + 1 == bgr.cols ? 0 : x0 + 1, y1 = y0 + 1 == bgr.rows ? 0 : y0 + 1;
   auto texel = [&](int r, int c) {
     const cv::Vec3b& p = bgr(r, c);
     return Eigen::Vector3f(lut[p[2]], lut[p[1]], lut[p[0]]);
@@ -57,8 +55,54 @@ Eigen::Vector3f SampleTexture(const cv::Mat3b& bgr, const Eigen::Vector2f& uv) {
          ay * ((1 - ax) * texel(y1, x0) + ax * texel(y1, x1));
 }
 
+MipTexture BuildMipTexture(const cv::Mat3b& bgr) {
+  MipTexture mip;
+  mip.levels.push_back(bgr);
+  const auto& lut = SrgbTable();
+  while (mip.levels.back().cols > 1 || mip.levels.back().rows > 1) {
+    const cv::Mat3b& fine = mip.levels.back();
+    const int cols = std::max(1, fine.cols / 2), rows = std::max(1, fine.rows / 2);
+    // Odd sides: the last texel row or column folds into the one before.
+    cv::Mat3b coarse(rows, cols);
+    for (int y = 0; y < rows; ++y) {
+      for (int x = 0; x < cols; ++x) {
+        float sum[3] = {0, 0, 0};
+        int n = 0;
+        for (int fy = 2 * y; fy < std::min(fine.rows, y + 1 == rows ? fine.rows : 2 * y + 2);
+             ++fy) {
+          for (int fx = 2 * x; fx < std::min(fine.cols, x + 1 == cols ? fine.cols : 2 * x + 2);
+               ++fx) {
+            const cv::Vec3b& p = fine(fy, fx);
+            for (int c = 0; c < 3; ++c) sum[c] += lut[p[c]];
+            ++n;
+          }
+        }
+        for (int c = 0; c < 3; ++c) {
+          coarse(y, x)[c] = static_cast<std::uint8_t>(
+              std::lround(255.f * LinearToSrgb(sum[c] / static_cast<float>(n))));
+        }
+      }
+    }
+    mip.levels.push_back(coarse);
+  }
+  return mip;
+}
+
+Eigen::Vector3f SampleTextureLod(const MipTexture& texture, const Eigen::Vector2f& uv, float lod) {
+  const int last = static_cast<int>(texture.levels.size()) - 1;
+  if (!(lod > 0.f) || last == 0) return SampleTexture(texture.levels[0], uv);
+  if (lod >= static_cast<float>(last)) return SampleTexture(texture.levels[last], uv);
+  const int level = static_cast<int>(lod);
+  const float f = lod - static_cast<float>(level);
+  const Eigen::Vector3f fine = SampleTexture(texture.levels[level], uv);
+  if (f == 0.f) return fine;
+  return (1.f - f) * fine + f * SampleTexture(texture.levels[level + 1], uv);
+}
+
 Eigen::Vector3f SurfaceAlbedo(const Scene& scene, const Mesh& mesh, int triangle, float b1,
-                              float b2) {
+                              float b2, const std::vector<MipTexture>* mips, float footprint_m,
+                              float* footprint_texels) {
+  if (footprint_texels != nullptr) *footprint_texels = 0.f;
   if (mesh.material < 0) return Eigen::Vector3f::Constant(0.8f);  // no material: light grey
   const Material& material = scene.materials[static_cast<std::size_t>(mesh.material)];
   Eigen::Vector3f albedo = material.base_color.head<3>();
@@ -71,8 +115,25 @@ Eigen::Vector3f SurfaceAlbedo(const Scene& scene, const Mesh& mesh, int triangle
         (1.0 - b1 - b2) * (u0 - base) +
         b1 * (mesh.uvs[static_cast<std::size_t>(t[1])].cast<double>() - base) +
         b2 * (mesh.uvs[static_cast<std::size_t>(t[2])].cast<double>() - base);
-    albedo = albedo.cwiseProduct(SampleTexture(
-        scene.textures[static_cast<std::size_t>(material.texture)], uv.cast<float>()));
+    const auto texture = static_cast<std::size_t>(material.texture);
+    if (mips == nullptr || !(footprint_m > 0.f)) {
+      albedo = albedo.cwiseProduct(SampleTexture(scene.textures[texture], uv.cast<float>()));
+    } else {
+      // Texels per metre on this triangle: the square root of its UV area over its area.
+      const Eigen::Vector3f e1 = mesh.vertices[t[1]] - mesh.vertices[t[0]];
+      const Eigen::Vector3f e2 = mesh.vertices[t[2]] - mesh.vertices[t[0]];
+      const Eigen::Vector2f d1 = mesh.uvs[t[1]] - mesh.uvs[t[0]];
+      const Eigen::Vector2f d2 = mesh.uvs[t[2]] - mesh.uvs[t[0]];
+      const float area = e1.cross(e2).norm();
+      const cv::Mat3b& base_level = scene.textures[texture];
+      const float uv_area = std::abs(d1.x() * d2.y() - d1.y() * d2.x()) *
+                            static_cast<float>(base_level.cols) *
+                            static_cast<float>(base_level.rows);
+      const float texels = area > 0.f ? footprint_m * std::sqrt(uv_area / area) : 0.f;
+      if (footprint_texels != nullptr) *footprint_texels = texels;
+      const float lod = texels > 1.f ? std::log2(texels) : 0.f;
+      albedo = albedo.cwiseProduct(SampleTextureLod((*mips)[texture], uv.cast<float>(), lod));
+    }
   }
   return albedo.cwiseMax(0.f).cwiseMin(1.f);
 }

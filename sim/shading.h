@@ -19,10 +19,25 @@ float LinearToSrgb(float linear);
 // Returns linear RGB (the texture is sRGB-encoded, as glTF's baseColorTexture is).
 Eigen::Vector3f SampleTexture(const cv::Mat3b& bgr, const Eigen::Vector2f& uv);
 
+// A texture and its mip levels: each level half the one before (at least 1 texel a side), its
+// texels the mean of the 2 x 2 they cover, averaged in linear light and sRGB-encoded again.
+struct MipTexture {
+  std::vector<cv::Mat3b> levels;  // levels[0] is the texture itself (shared, not copied)
+};
+MipTexture BuildMipTexture(const cv::Mat3b& bgr);
+
+// Trilinear lookup at level of detail `lod` (log2 of the footprint in level-0 texels): at lod <= 0
+// exactly SampleTexture on level 0; between levels, the two nearest blended.
+Eigen::Vector3f SampleTextureLod(const MipTexture& texture, const Eigen::Vector2f& uv, float lod);
+
 // Linear RGB albedo of a triangle at barycentric (b1, b2) (Embree's hit.u, hit.v: the point is
-// (1 - b1 - b2) v0 + b1 v1 + b2 v2): base colour factor times texture.
+// (1 - b1 - b2) v0 + b1 v1 + b2 v2): base colour factor times texture. With `mips` (one per scene
+// texture) and footprint_m > 0, the side of the surface patch a sample stands for, the texture is
+// filtered over it (mip-mapped), and *footprint_texels (if given) set to its side in texels (0
+// without a texture); else point-sampled.
 Eigen::Vector3f SurfaceAlbedo(const Scene& scene, const Mesh& mesh, int triangle, float b1,
-                              float b2);
+                              float b2, const std::vector<MipTexture>* mips = nullptr,
+                              float footprint_m = 0.f, float* footprint_texels = nullptr);
 
 // One light as seen from a surface point.
 struct LightSample {

@@ -117,6 +117,36 @@ void BM_RgbFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_RgbFrame)->Apply(bench::Configure)->UseRealTime();
 
+// The same frame with "adaptive": true: 2 x 2 rays only where edges, shadow boundaries or texture
+// edges cross a pixel, textures mip-mapped.
+void BM_RgbFrameAdaptive(benchmark::State& state) {
+  const Scene scene = Room();
+  const RayCaster caster(scene);
+  RgbCamera camera;
+  camera.adaptive = true;
+  const Eigen::Isometry3d pose = BenchPose().WorldFromCamera();
+  std::uint32_t seed = 1;
+  for (auto _ : state) {
+    const cv::Mat3f radiance = RenderRadiance(caster, camera, pose, {});
+    benchmark::DoNotOptimize(ExposeRgb(radiance, 1.0, camera.noise_sigma, seed++));
+  }
+  state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_RgbFrameAdaptive)->Apply(bench::Configure)->UseRealTime();
+
+// What the camera does to a rendered frame: exposure, sRGB encoding, Gaussian noise, 8 bits.
+void BM_ExposeRgb(benchmark::State& state) {
+  const Scene scene = Room();
+  const RayCaster caster(scene);
+  const RgbCamera camera;
+  const cv::Mat3f radiance = RenderRadiance(caster, camera, BenchPose().WorldFromCamera(), {});
+  std::uint32_t seed = 1;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ExposeRgb(radiance, 1.0, camera.noise_sigma, seed++));
+  }
+}
+BENCHMARK(BM_ExposeRgb)->Apply(bench::Configure)->UseRealTime();
+
 }  // namespace
 }  // namespace floorbench::sim
 

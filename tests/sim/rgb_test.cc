@@ -208,6 +208,89 @@ TEST(RgbCamera, SupersamplingAveragesTheFinerGrid) {
   EXPECT_NEAR(radiance(row, 320)[0], row + 0.5 - edge, 0.13);
 }
 
+TEST(RgbCamera, AdaptiveSupersamplingMatchesTheFullGridAtEdgesAndShadows) {
+  // Untextured, lit by the sun: inside a surface or a shadow radiance is constant, so the one
+  // centre sample equals the 2 x 2 mean; across edges the 2 x 2 samples are the full grid's.
+  Scene scene = GreyFloorScene(0.6f);
+  scene.meshes.push_back(Quad({-0.3f, 0.5f, 1.5f}, {0.3f, 0.5f, 1.5f}, {0.3f, 0.5f, 2.1f},
+                              {-0.3f, 0.5f, 2.1f}, Label::kObstacle));
+  scene.meshes.push_back(Box({0.4f, 0.f, 2.4f}, {0.8f, 0.3f, 2.8f}, Label::kObstacle));
+  const RayCaster caster(scene);
+  const Eigen::Isometry3d pose = CameraPose::FromRig(1.2, 35).WorldFromCamera();
+  Light sun;
+  sun.direction_in_world = Eigen::Vector3d(0.5, -1, 0.2).normalized();
+  sun.intensity = 100;
+  RgbCamera camera;
+  camera.ambient_lux = 10;
+  camera.adaptive = true;
+  const cv::Mat3f adaptive = RenderRadiance(caster, camera, pose, {sun});
+  camera.adaptive = false;
+  const cv::Mat3f full = RenderRadiance(caster, camera, pose, {sun});
+  camera.supersample = 1;
+  const cv::Mat3f single = RenderRadiance(caster, camera, pose, {sun});
+  const float dark = 0.6f / static_cast<float>(kPi) * 10;
+  int differ = 0, partial = 0;
+  for (int v = 0; v < kK.height; ++v) {
+    for (int u = 0; u < kK.width; ++u) {
+      const float a = adaptive(v, u)[1], f = full(v, u)[1];
+      differ += std::abs(a - f) > 1e-4f * dark;
+      // Where supersampling changes the pixel: an edge or a shadow boundary crosses it.
+      partial += std::abs(f - single(v, u)[1]) > 0.01f * dark;
+    }
+  }
+  EXPECT_GT(partial, 500);          // edges and shadow boundaries were supersampled ...
+  EXPECT_LE(differ, 5) << partial;  // ... exactly as the full grid (rays grazing an edge aside)
+}
+
+TEST(RgbCamera, MipMappedTexturesAliasLessThanPointSamples) {
+  // Texel-sized checks, 64 a metre: beyond a metre or two a pixel covers many, and their mean is
+  // linear 0.5. Reference: 8 x 8 point samples a pixel; compared at a quarter of the resolution.
+  cv::Mat3b checker(64, 64);
+  for (int r = 0; r < 64; ++r) {
+    for (int c = 0; c < 64; ++c)
+      checker(r, c) = (r + c) % 2 ? cv::Vec3b(255, 255, 255) : cv::Vec3b();
+  }
+  Scene scene = GreyFloorScene(1.f);
+  scene.textures = {checker};
+  scene.materials[0].texture = 0;
+  const RayCaster caster(scene);
+  Light sun;
+  sun.direction_in_world = {0, -1, 0};
+  sun.intensity = kPi;  // radiance = albedo
+  const Eigen::Isometry3d pose = CameraPose::FromRig(0.8, 15).WorldFromCamera();
+  RgbCamera camera;
+  camera.intrinsics = ScaledIntrinsics(kK, 0.25);
+  camera.ambient_lux = 0;
+  camera.shadows = false;
+  camera.adaptive = false;
+  camera.supersample = 8;
+  const cv::Mat3f reference = RenderRadiance(caster, camera, pose, {sun});
+  camera.supersample = 2;
+  const cv::Mat3f point = RenderRadiance(caster, camera, pose, {sun});
+  camera.adaptive = true;
+  const cv::Mat3f filtered = RenderRadiance(caster, camera, pose, {sun});
+  // Far: the upper two thirds of the floor, where a pixel covers two texels or more. Near, one
+  // filtered sample keeps more of a texel's contrast than 2 x 2 samples would (still, overall,
+  // nearer the reference).
+  double point_error[2] = {0, 0}, filtered_error[2] = {0, 0};
+  int pixels[2] = {0, 0};
+  for (int v = 0; v < reference.rows; ++v) {
+    for (int u = 0; u < reference.cols; ++u) {
+      if (!(reference(v, u)[0] > 0)) continue;  // sky
+      const int near = v >= 80;
+      point_error[near] += std::abs(point(v, u)[0] - reference(v, u)[0]);
+      filtered_error[near] += std::abs(filtered(v, u)[0] - reference(v, u)[0]);
+      ++pixels[near];
+    }
+  }
+  ASSERT_GT(pixels[0], 3000);
+  ASSERT_GT(pixels[1], 3000);
+  EXPECT_LT(filtered_error[0], 0.35 * point_error[0])
+      << "far, mean error: mip-mapped " << filtered_error[0] / pixels[0] << ", point-sampled "
+      << point_error[0] / pixels[0];
+  EXPECT_LT(filtered_error[0] + filtered_error[1], point_error[0] + point_error[1]);
+}
+
 TEST(RgbCamera, ExposureEncodesSrgbAndNoiseHasItsSigma) {
   cv::Mat3f radiance(200, 500);
   for (int v = 0; v < radiance.rows; ++v) {

@@ -154,5 +154,70 @@ TEST(Shading, DirectionalLightIsTheSameEverywhere) {
   }
 }
 
+// A black and white checkerboard of single texels: every 2 x 2 block averages to linear 0.5.
+cv::Mat3b FineChecker(int rows, int cols) {
+  cv::Mat3b t(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) t(r, c) = (r + c) % 2 ? cv::Vec3b(255, 255, 255) : cv::Vec3b();
+  }
+  return t;
+}
+
+TEST(Shading, MipLevelsHalveDownToOneTexelAveragingInLinearLight) {
+  const MipTexture mip = BuildMipTexture(FineChecker(16, 64));
+  ASSERT_EQ(mip.levels.size(), 7u);  // 64 wide: 64, 32, 16, 8, 4, 2, 1
+  EXPECT_EQ(mip.levels[1].size(), cv::Size(32, 8));
+  EXPECT_EQ(mip.levels[4].size(), cv::Size(4, 1));
+  EXPECT_EQ(mip.levels[6].size(), cv::Size(1, 1));
+  // Linear 0.5 in 8-bit sRGB: 188, at every level above the texture itself.
+  const auto half = static_cast<std::uint8_t>(std::lround(255 * LinearToSrgb(0.5f)));
+  ASSERT_EQ(half, 188);
+  for (std::size_t l = 1; l < mip.levels.size(); ++l) {
+    for (auto it = mip.levels[l].begin(); it != mip.levels[l].end(); ++it) {
+      ASSERT_EQ(*it, cv::Vec3b(half, half, half)) << "level " << l;
+    }
+  }
+  // Odd sides fold their last texel row or column into the one before it.
+  const MipTexture odd = BuildMipTexture(cv::Mat3b(3, 5, cv::Vec3b(10, 20, 30)));
+  EXPECT_EQ(odd.levels[1].size(), cv::Size(2, 1));
+  EXPECT_EQ(odd.levels[1](0, 1), cv::Vec3b(10, 20, 30));
+}
+
+TEST(Shading, LevelOfDetailPicksAndBlendsMipLevels) {
+  const cv::Mat3b t = FineChecker(8, 8);
+  const MipTexture mip = BuildMipTexture(t);
+  const float grey = SrgbToLinear(188.f / 255.f);
+  for (const Eigen::Vector2f& uv :
+       {Eigen::Vector2f(0.0625f, 0.0625f), Eigen::Vector2f(0.3f, 0.7f)}) {
+    // At lod <= 0, exactly the texture's own bilinear lookup.
+    EXPECT_EQ(SampleTextureLod(mip, uv, 0.f), SampleTexture(t, uv));
+    EXPECT_EQ(SampleTextureLod(mip, uv, -2.f), SampleTexture(t, uv));
+    EXPECT_TRUE(SampleTextureLod(mip, uv, 1.f).isApprox(Eigen::Vector3f::Constant(grey), 1e-6f));
+    EXPECT_TRUE(SampleTextureLod(mip, uv, 9.f).isApprox(Eigen::Vector3f::Constant(grey), 1e-6f));
+    // Halfway between levels 0 and 1: the mean of the two lookups.
+    const Eigen::Vector3f mid = 0.5f * (SampleTexture(t, uv) + Eigen::Vector3f::Constant(grey));
+    EXPECT_TRUE(SampleTextureLod(mip, uv, 0.5f).isApprox(mid, 1e-6f));
+  }
+}
+
+TEST(Shading, AlbedoFilteredOverAFootprintOfTexelsUsesTheirLevel) {
+  // The triangle spans 1 m and the whole 8 x 8 texture: 8 texels a metre.
+  Scene scene;
+  Material m;
+  m.texture = 0;
+  scene.materials = {m};
+  scene.textures = {FineChecker(8, 8)};
+  const Mesh mesh = TexturedTriangle({{0, 0}, {1, 0}, {0, 1}});
+  const std::vector<MipTexture> mips = {BuildMipTexture(scene.textures[0])};
+  const float grey = SrgbToLinear(188.f / 255.f);
+  // No footprint, or under a texel: the point sample.
+  const Eigen::Vector3f point = SurfaceAlbedo(scene, mesh, 0, 0.3f, 0.2f);
+  EXPECT_EQ(SurfaceAlbedo(scene, mesh, 0, 0.3f, 0.2f, &mips, 0.f), point);
+  EXPECT_EQ(SurfaceAlbedo(scene, mesh, 0, 0.3f, 0.2f, &mips, 0.1f), point);
+  // 25 cm: 2 texels, level 1, where the checkerboard is grey.
+  EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 0.3f, 0.2f, &mips, 0.25f)
+                  .isApprox(Eigen::Vector3f::Constant(grey), 1e-6f));
+}
+
 }  // namespace
 }  // namespace floorbench::sim
