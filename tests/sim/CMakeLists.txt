@@ -1,5 +1,5 @@
 foreach(name dataset floor_relief gltf_loader live_renderer mono_truth r1_render raycaster
-    recipe_realism rgb self_calibrated_band sensor_model shading trajectory virtual_plane)
+    recipe_realism rgb self_calibrated_band sensor_model shading trajectory virtual_plane noise)
   floorbench_add_test(sim ${name} SOURCES ${name}_test.cc DEPS floorbench_sim)
 endforeach()
 foreach(name live_renderer r1_render recipe_realism self_calibrated_band virtual_plane)
