@@ -21,25 +21,46 @@ struct Cell {
   float v, x, w;
 };
 
-// Weighted Hough transform over the voting cells, normal angle in [min, max].
+// Weighted Hough transform over the voting cells, normal angle in [min, max]. Per angle the cells'
+// rho bins are computed in a loop the compiler vectorises, then added into four interleaved
+// accumulators (neighbouring cells mostly share a bin: one accumulator would chain the adds
+// through memory). Weights are pixel counts, whole numbers, so the sums are exact in any order.
 Line HoughGroundLine(const std::vector<Cell>& cells, int rows, int cols,
                      const VDisparityOptions& o) {
   const int angles = static_cast<int>((o.max_angle_deg - o.min_angle_deg) / o.angle_step_deg) + 1;
   const double rho_max = std::hypot(rows, cols);
   const int rhos = static_cast<int>(2 * rho_max / o.rho_step) + 1;
+  constexpr int kLanes = 4;
   std::vector<float> acc(static_cast<size_t>(angles) * rhos, 0.f);
+  std::vector<float> lanes(static_cast<size_t>(kLanes) * rhos);
   std::vector<double> cosines(angles), sines(angles);
+  const int n = static_cast<int>(cells.size());
+  std::vector<float> xs(n), vs(n), ws(n);
+  for (int i = 0; i < n; ++i) xs[i] = cells[i].x, vs[i] = cells[i].v, ws[i] = cells[i].w;
+  std::vector<std::int32_t> bin(n);
   for (int a = 0; a < angles; ++a) {
     const double theta = (o.min_angle_deg + a * o.angle_step_deg) * kRadPerDeg;
     cosines[a] = std::cos(theta);
     sines[a] = std::sin(theta);
-    // Angle-major, so one angle's votes go to one accumulator row.
     const float c = static_cast<float>(cosines[a] / o.rho_step);
     const float s = static_cast<float>(sines[a] / o.rho_step);
     const float offset = static_cast<float>(rho_max / o.rho_step);
-    float* row = &acc[static_cast<size_t>(a) * rhos];
-    for (const Cell& cell : cells)
-      row[static_cast<int>(cell.x * c + cell.v * s + offset)] += cell.w;
+    const float* __restrict x = xs.data();
+    const float* __restrict v = vs.data();
+    std::int32_t* __restrict b = bin.data();
+    for (int i = 0; i < n; ++i) b[i] = static_cast<std::int32_t>(x[i] * c + v[i] * s + offset);
+    std::fill(lanes.begin(), lanes.end(), 0.f);
+    float* __restrict lane = lanes.data();
+    int i = 0;
+    for (; i + kLanes <= n; i += kLanes) {
+      for (int l = 0; l < kLanes; ++l) lane[l * rhos + b[i + l]] += ws[i + l];
+    }
+    for (; i < n; ++i) lane[b[i]] += ws[i];
+    // Angle-major, so one angle's votes form one accumulator row.
+    float* __restrict row = &acc[static_cast<size_t>(a) * rhos];
+    for (int r = 0; r < rhos; ++r) {
+      row[r] = (lane[r] + lane[rhos + r]) + (lane[2 * rhos + r] + lane[3 * rhos + r]);
+    }
   }
   const auto best = std::max_element(acc.begin(), acc.end());
   Line line;
