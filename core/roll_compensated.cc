@@ -20,6 +20,7 @@ struct BinGrid {
 
 double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
                   std::vector<std::uint16_t>& counts, std::vector<int>& touched) {
+  std::vector<std::uint16_t> row_bins;
   const cv::Mat_<std::uint16_t>& bins = grid.bins;
   const int stride = std::max(1, stride_px / grid.decimation);
   const double s = std::sin(theta), c = std::cos(theta);
@@ -38,14 +39,20 @@ double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
     float u = static_cast<float>(c * t_start + s * vr + grid.cx + 0.5);
     float v = static_cast<float>(-s * t_start + c * vr + grid.cy + 0.5);
     const float du = static_cast<float>(c * stride), dv = static_cast<float>(-s * stride);
-    // Consecutive samples mostly share a bin: runs are counted in registers and added once, so
-    // the increments do not wait on each other through memory.
+    // The row's bins first, in a loop of its own (no calls, so u and v stay in registers), ...
+    row_bins.resize(samples);
+    std::uint16_t* const gathered = row_bins.data();
+    for (int i = 0; i < samples; ++i, u += du, v += dv) {
+      const int row = std::min(static_cast<int>(v), last_row);
+      gathered[i] = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
+    }
+    // ... then counted: consecutive samples mostly share a bin, so runs are counted in registers
+    // and added once, and the increments do not wait on each other through memory.
     touched.clear();
     std::uint16_t* const hist = counts.data();
     int current = kNoBin, run = 0;
-    for (int i = 0; i < samples; ++i, u += du, v += dv) {
-      const int row = std::min(static_cast<int>(v), last_row);
-      const int bin = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
+    for (int i = 0; i < samples; ++i) {
+      const int bin = gathered[i];
       if (bin == current) {
         ++run;
         continue;
@@ -262,6 +269,19 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
     RefitOnGround(depth, intrinsics, search.best_deg, options.pitch, &result);
   }
 
+  // Ground depth tabulated every quarter rotated row, read by linear interpolation (a relative
+  // error of 1e-6 of the double exponential): for the band's spread and for the bounds.
+  constexpr int kSub = 4;
+  std::vector<float> ground(rows * kSub);
+  for (int j = 0; j < rows * kSub; ++j) {
+    ground[j] =
+        static_cast<float>(result.curve(envelope.row_offset + static_cast<double>(j) / kSub));
+  }
+  auto lookup = [&](const std::vector<float>& table, double x) {
+    const int k = std::clamp(static_cast<int>(x), 0, static_cast<int>(table.size()) - 2);
+    const float f = static_cast<float>(x - k);
+    return table[k] + f * (table[k + 1] - table[k]);
+  };
   if (options.pitch.threshold.SelfCalibrated()) {
     // Rotated row cy + c (v - cy) + s (u - cx) of pixel (u, v), as the tables below index it.
     const double first = result.first_row, last = result.last_row;
@@ -269,18 +289,18 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
         depth,
         [&](int u, int v) {
           const double row = intrinsics.cy + c * (v - intrinsics.cy) + s * (u - intrinsics.cx);
-          return row >= first && row <= last ? result.curve(row) : 0.0;
+          return row >= first && row <= last
+                     ? static_cast<double>(lookup(ground, kSub * (row - envelope.row_offset)))
+                     : 0.0;
         },
         options.pitch.threshold, intrinsics.fy);
   }
-  // Ground depth and band tabulated every quarter rotated row, then looked up per pixel. With a
-  // constant band the bounds are the ground depth's (the residual z - z_g is what is banded).
-  constexpr int kSub = 4;
+  // With a constant band the bounds are the ground depth's (the residual z - z_g is what is
+  // banded).
   const bool constant = options.pitch.threshold.mode == ThresholdMode::kConstant;
   std::vector<float> lo(rows * kSub), hi(rows * kSub);
   for (int j = 0; j < rows * kSub; ++j) {
-    const double row = envelope.row_offset + static_cast<double>(j) / kSub;
-    const double zg = result.curve(row);
+    const double zg = ground[j];
     const double band =
         constant ? 0.0 : options.pitch.threshold.DepthBand(zg, intrinsics.fy, &result.spread);
     lo[j] = static_cast<float>(zg - band);
@@ -289,11 +309,6 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   // Per image row the bounds vary smoothly with u: they are looked up every kKnot pixels and
   // interpolated between, which keeps the per-pixel loops free of gathers (vectorised).
   constexpr int kKnot = 16;
-  auto lookup = [&](const std::vector<float>& table, double x) {
-    const int k = std::clamp(static_cast<int>(x), 0, static_cast<int>(table.size()) - 2);
-    const float f = static_cast<float>(x - k);
-    return table[k] + f * (table[k + 1] - table[k]);
-  };
   std::vector<float> row_lo(cols), row_hi(cols);
   result.labels.create(depth.rows, depth.cols);
   if (constant) result.residual.create(depth.rows, depth.cols);
