@@ -39,6 +39,21 @@ Scene GreyFloorScene(float albedo) {
   return scene;
 }
 
+// A white floor with `texture` (1 m a repeat), and a light straight down under which radiance is
+// the albedo.
+Scene TexturedFloorScene(const cv::Mat3b& texture) {
+  Scene scene = GreyFloorScene(1.f);
+  scene.textures = {texture};
+  scene.materials[0].texture = 0;
+  return scene;
+}
+Light OverheadSun() {
+  Light sun;
+  sun.direction_in_world = {0, -1, 0};
+  sun.intensity = kPi;
+  return sun;
+}
+
 // Where the camera ray through pixel (u, v) meets the floor y = 0, if it does within 20 m.
 std::optional<Eigen::Vector3d> FloorPoint(const Eigen::Isometry3d& world_from_camera, int u,
                                           int v) {
@@ -122,13 +137,9 @@ TEST(RgbCamera, TexturedFloorShowsTheTextureColoursAtTheirWorldPositions) {
   for (int r = 0; r < 64; ++r) {
     for (int c = 0; c < 64; ++c) checker(r, c) = ((r / 16 + c / 16) % 2 == 0) ? a : b;
   }
-  Scene scene = GreyFloorScene(1.f);
-  scene.textures = {checker};
-  scene.materials[0].texture = 0;
+  const Scene scene = TexturedFloorScene(checker);
   const RayCaster caster(scene);
-  Light sun;
-  sun.direction_in_world = {0, -1, 0};
-  sun.intensity = kPi;  // radiance = albedo
+  const Light sun = OverheadSun();
   const Eigen::Isometry3d pose = CameraPose::FromRig(0.8, 30).WorldFromCamera();
   const cv::Mat3f radiance = caster.Shade(kK, pose, {sun}, {});
   int checked = 0;
@@ -250,13 +261,9 @@ TEST(RgbCamera, MipMappedTexturesAliasLessThanPointSamples) {
     for (int c = 0; c < 64; ++c)
       checker(r, c) = (r + c) % 2 ? cv::Vec3b(255, 255, 255) : cv::Vec3b();
   }
-  Scene scene = GreyFloorScene(1.f);
-  scene.textures = {checker};
-  scene.materials[0].texture = 0;
+  const Scene scene = TexturedFloorScene(checker);
   const RayCaster caster(scene);
-  Light sun;
-  sun.direction_in_world = {0, -1, 0};
-  sun.intensity = kPi;  // radiance = albedo
+  const Light sun = OverheadSun();
   const Eigen::Isometry3d pose = CameraPose::FromRig(0.8, 15).WorldFromCamera();
   RgbCamera camera;
   camera.intrinsics = ScaledIntrinsics(kK, 0.25);
