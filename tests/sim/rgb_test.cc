@@ -367,17 +367,19 @@ TEST(RgbCamera, ReadsItsJsonAndRejectsBadFields) {
   const RgbCamera c =
       ReadRgbCamera(nlohmann::json::parse(R"({"fx": 500, "width": 320, "height": 240, "cx": 159.5,
                                 "offset_m": [0.02, 0, 0.001], "supersample": 1,
-                                "shadows": false, "noise_sigma": 0})"),
+                                "shadows": false, "adaptive": true, "noise_sigma": 0})"),
                     "rig.json");
   EXPECT_EQ(c.intrinsics.fx, 500);
   EXPECT_EQ(c.intrinsics.fy, 525);  // default kept
   EXPECT_EQ(c.intrinsics.width, 320);
   EXPECT_TRUE(c.offset_in_depth_m.isApprox(Eigen::Vector3d(0.02, 0, 0.001)));
   EXPECT_FALSE(c.shadows);
+  EXPECT_TRUE(c.adaptive);
   EXPECT_EQ(ReadRgbCamera(RgbCameraJson(c), "again").intrinsics.cx, 159.5);
+  EXPECT_TRUE(ReadRgbCamera(RgbCameraJson(c), "again").adaptive);
   for (const char* bad :
        {R"({"fx": -1})", R"({"width": 10.5})", R"({"offset_m": [1, 2]})", R"({"supersample": 0})",
-        R"({"shadows": 1})", R"({"noise_sigma": "2"})", R"([1, 2])"}) {
+        R"({"shadows": 1})", R"({"adaptive": "yes"})", R"({"noise_sigma": "2"})", R"([1, 2])"}) {
     EXPECT_THROW(ReadRgbCamera(nlohmann::json::parse(bad), "rig.json"), InputError) << bad;
   }
 }
