@@ -149,13 +149,15 @@ bool SamePatch(const ShadedSample& a, const ShadedSample& b) {
   const float cosine =
       a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1] + a.normal[2] * b.normal[2];
   if (std::abs(a.plane_m - b.plane_m) > tolerance || !(cosine > 0.9995f)) return false;
-  // A texture edge: a pixel covering about a texel (finer, bilinear is smooth at pixel scale;
-  // coarser, mip-mapping filters) next to one of another colour, which one sample would alias.
+  // A texture's edge: a pixel covering half a texel to 16 (finer, bilinear is smooth at pixel
+  // scale; much coarser, the isotropic mip level blurs as much as four rays would) next to one
+  // of half or less its brightness in some channel, which one sample would alias. Grain (carpet,
+  // wood) is gentler and stays one sample.
   const float texels = std::max(a.texels, b.texels);
-  if (texels < 0.5f || texels > 4.f) return true;
+  if (texels < 0.5f || texels > 16.f) return true;
   for (int c = 0; c < 3; ++c) {
     const float hi = std::max(a.radiance[c], b.radiance[c]);
-    if (std::abs(a.radiance[c] - b.radiance[c]) > 0.1f * hi) return false;
+    if (std::abs(a.radiance[c] - b.radiance[c]) > 0.5f * hi) return false;
   }
   return true;
 }

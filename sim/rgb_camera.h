@@ -30,7 +30,7 @@ struct RgbCamera {
   // Supersamples only pixels an edge, crease, shadow boundary or texture edge crosses, and filters
   // textures over each sample's footprint (mip-mapped); false: every pixel n x n, textures
   // point-sampled (docs/simulator.md compares them).
-  bool adaptive = false;
+  bool adaptive = true;
   double exposure = 0.0;     // linear radiance to [0, 1]; 0: set from the first frame
   double noise_sigma = 2.0;  // Gaussian sensor noise in 8-bit levels
   void Check() const;        // throws OptionError naming the key, as in an "rgb_camera" object

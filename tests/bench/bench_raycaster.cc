@@ -101,7 +101,8 @@ void BM_ShadeRgb(benchmark::State& state) {
 }
 BENCHMARK(BM_ShadeRgb)->Apply(bench::Configure)->UseRealTime();
 
-// A whole RGB frame as `render` makes it: the default 2 x 2 supersampling, exposure, noise.
+// A whole RGB frame as `render` makes it: the default adaptive 2 x 2 supersampling, exposure,
+// noise.
 void BM_RgbFrame(benchmark::State& state) {
   const Scene scene = Room();
   const RayCaster caster(scene);
@@ -117,13 +118,12 @@ void BM_RgbFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_RgbFrame)->Apply(bench::Configure)->UseRealTime();
 
-// The same frame with "adaptive": true: 2 x 2 rays only where edges, shadow boundaries or texture
-// edges cross a pixel, textures mip-mapped.
-void BM_RgbFrameAdaptive(benchmark::State& state) {
+// The same frame with "adaptive": false: 2 x 2 rays on every pixel, textures point-sampled.
+void BM_RgbFrameFullGrid(benchmark::State& state) {
   const Scene scene = Room();
   const RayCaster caster(scene);
   RgbCamera camera;
-  camera.adaptive = true;
+  camera.adaptive = false;
   const Eigen::Isometry3d pose = BenchPose().WorldFromCamera();
   std::uint32_t seed = 1;
   for (auto _ : state) {
@@ -132,7 +132,7 @@ void BM_RgbFrameAdaptive(benchmark::State& state) {
   }
   state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_RgbFrameAdaptive)->Apply(bench::Configure)->UseRealTime();
+BENCHMARK(BM_RgbFrameFullGrid)->Apply(bench::Configure)->UseRealTime();
 
 // What the camera does to a rendered frame: exposure, sRGB encoding, Gaussian noise, 8 bits.
 void BM_ExposeRgb(benchmark::State& state) {

@@ -233,7 +233,7 @@ TEST(RgbCamera, AdaptiveSupersamplingMatchesTheFullGridAtEdgesAndShadows) {
   sun.intensity = 100;
   RgbCamera camera;
   camera.ambient_lux = 10;
-  camera.adaptive = true;
+  ASSERT_TRUE(camera.adaptive);  // the default
   const cv::Mat3f adaptive = RenderRadiance(caster, camera, pose, {sun});
   camera.adaptive = false;
   const cv::Mat3f full = RenderRadiance(caster, camera, pose, {sun});
