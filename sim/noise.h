@@ -11,17 +11,25 @@ namespace floorbench::sim {
 // tails cut at 4.3 sigma; variance 0.9997), far cheaper than a Box-Muller or polar draw.
 const std::vector<float>& NormalQuantiles();
 
-// SplitMix64 (Steele, Lea and Flood): every seed starts a good stream, so one per row is cheap.
+// SplitMix64's step and output mix (Steele, Lea and Flood): a 64-bit hash of z.
+constexpr std::uint64_t kSplitMixGamma = 0x9E3779B97F4A7C15ull;
+inline std::uint64_t SplitMix64(std::uint64_t z) {
+  z += kSplitMixGamma;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// A SplitMix64 stream: every seed starts a good one, so one per row is cheap.
 class RowNoise {
  public:
   RowNoise(std::uint32_t seed, int row)
       : state_((static_cast<std::uint64_t>(seed) << 32) | static_cast<std::uint32_t>(row)),
         gauss_(NormalQuantiles().data()) {}
   std::uint64_t Next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
+    const std::uint64_t z = SplitMix64(state_);
+    state_ += kSplitMixGamma;
+    return z;
   }
   // A standard normal deviate; four come from one 64-bit draw.
   float Gaussian() {

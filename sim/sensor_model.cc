@@ -43,13 +43,6 @@ constexpr int kLatticeX = 10, kLatticeY = 4;
 constexpr std::uint64_t kLatticeSeed = 0x4865727265726121ull;
 constexpr double kSampleRmsUnits = 1.7686;  // dc_beta over the 640 x 472 pixels it covers
 
-std::uint64_t SplitMix64(std::uint64_t z) {
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 // A lattice node's value in [-1, 1), the same on every platform.
 double LatticeValue(int i, int j) {
   const std::uint64_t key = kLatticeSeed ^ (static_cast<std::uint64_t>(i) * 0x100000001B3ull) ^
