@@ -125,15 +125,20 @@ struct TransferCost {
 
 GroundMotion Refine(const Problem& p, const GroundMotion& start, const std::vector<char>& inlier) {
   double m[3] = {start.theta_rad, start.x0_over_d, start.z0_over_d};
-  ceres::Problem problem;
+  // Huber acts on the squared norm of a track's 4 residuals, 2 e² at a symmetric error e. One
+  // loss serves every track, and the checks of a general problem are skipped: this one is a
+  // single block of 3 parameters, and its set-up had cost as much as the solve.
+  ceres::HuberLoss loss(std::sqrt(2.0) * p.options->huber_px);
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.disable_all_safety_checks = true;
+  ceres::Problem problem(problem_options);
   const Eigen::Matrix3d kr_full = p.k->Matrix() * p.r1->camera_from_level;
-  // Huber acts on the squared norm of a track's 4 residuals, 2 e² at a symmetric error e.
-  const double scale = p.options->huber_px;
   for (std::size_t i = 0; i < inlier.size(); ++i) {
     if (!inlier[i]) continue;
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TransferCost, 4, 3>(
                                  new TransferCost(p.n1[i], p.n2[i], kr_full)),
-                             new ceres::HuberLoss(std::sqrt(2.0) * scale), m);
+                             &loss, m);
   }
   if (problem.NumResidualBlocks() < 3) return start;
   ceres::Solver::Options solver;

@@ -74,8 +74,9 @@ struct Candidate {
 struct HarrisScratch {
   cv::Mat1s dx, dy;
   cv::Mat1f response, dilated;
-  // One row of column sums, padded by the window, and of window sums: dx², dx dy, dy².
-  std::vector<float> column[3], window[3];
+  // dx², dx dy, dy² of the window's rows (a ring of block_size rows each), their column sums
+  // padded by the window, and the window sums of one row.
+  std::vector<std::int32_t> products[3], column[3], window[3];
   std::vector<Candidate> candidates;
   std::vector<int> columns;  // of a row's candidates
   std::vector<cv::Point2f> spacing;
@@ -86,66 +87,78 @@ HarrisScratch& Scratch() {
   return scratch;
 }
 
-// Sums of dx², dx dy and dy² over the rows first..first + block - 1 (reflected at the edges),
-// into columns..., which hold `before` cells of padding on the left, filled by reflection too.
-void ColumnSums(const HarrisScratch& s, int first, int block, int before, float* __restrict xx,
-                float* __restrict xy, float* __restrict yy) {
-  const int cols = s.dx.cols, rows = s.dx.rows;
-  std::fill(xx, xx + cols, 0.f);
-  std::fill(xy, xy + cols, 0.f);
-  std::fill(yy, yy + cols, 0.f);
-  for (int j = 0; j < block; ++j) {
-    const int row = cv::borderInterpolate(first + j, rows, cv::BORDER_REFLECT_101);
-    const short* __restrict gx = s.dx[row];
-    const short* __restrict gy = s.dy[row];
-    for (int x = 0; x < cols; ++x) {
-      const float u = gx[x], v = gy[x];
-      xx[x] += u * u;
-      xy[x] += u * v;
-      yy[x] += v * v;
-    }
+// One row's dx², dx dy, dy² replace a ring slot's (zero at first), the column sums change by the
+// difference. Restrict parameters, not locals: GCC vectorises only with those.
+void RollRow(const short* __restrict gx, const short* __restrict gy, int cols,
+             std::int32_t* __restrict xx, std::int32_t* __restrict xy, std::int32_t* __restrict yy,
+             std::int32_t* __restrict sum_xx, std::int32_t* __restrict sum_xy,
+             std::int32_t* __restrict sum_yy) {
+  for (int x = 0; x < cols; ++x) {
+    const std::int32_t u = gx[x], v = gy[x];
+    const std::int32_t uu = u * u, uv = u * v, vv = v * v;
+    sum_xx[x] += uu - xx[x];
+    sum_xy[x] += uv - xy[x];
+    sum_yy[x] += vv - yy[x];
+    xx[x] = uu;
+    xy[x] = uv;
+    yy[x] = vv;
   }
-  for (int x = -before; x < block - 1 - before + cols; ++x) {
-    if (x >= 0 && x < cols) continue;
-    const int from = cv::borderInterpolate(x, cols, cv::BORDER_REFLECT_101);
-    xx[x] = xx[from];
-    xy[x] = xy[from];
-    yy[x] = yy[from];
+}
+
+// sum[x] = padded[x] + ... + padded[x + block - 1].
+void WindowSums(const std::int32_t* __restrict padded, int cols, int block,
+                std::int32_t* __restrict sum) {
+  std::copy(padded, padded + cols, sum);
+  for (int j = 1; j < block; ++j) {
+    for (int x = 0; x < cols; ++x) sum[x] += padded[x + j];
   }
 }
 
 // The Harris response det(M) - k trace(M)² of the structure tensor M summed over block_size²
 // pixels, from 3 x 3 Sobel derivatives: what cv::cornerHarris computes (up to a constant scale,
-// borders reflected alike), with the window sums done here in float row by row and the buffers
-// kept.
+// borders reflected alike). The sums are of whole numbers, so they are kept in integers and rolled
+// from row to row exactly (|dx| <= 1020, so 31² of them fit in 32 bits); the buffers are kept.
 void HarrisResponse(const cv::Mat1b& grey, const FeatureOptions& o, HarrisScratch* s) {
   cv::Sobel(grey, s->dx, CV_16S, 1, 0, 3);
   cv::Sobel(grey, s->dy, CV_16S, 0, 1, 3);
   s->response.create(grey.size());
-  const int cols = grey.cols, block = o.block_size, before = block / 2;
+  const int cols = grey.cols, rows = grey.rows, block = o.block_size, before = block / 2;
   for (int i = 0; i < 3; ++i) {
-    s->column[i].resize(cols + block - 1);
+    s->products[i].assign(static_cast<size_t>(block) * cols, 0);
+    s->column[i].assign(cols + block - 1, 0);
     s->window[i].resize(cols);
   }
-  float* const column[3] = {s->column[0].data() + before, s->column[1].data() + before,
-                            s->column[2].data() + before};
-  float* __restrict a = s->window[0].data();
-  float* __restrict b = s->window[1].data();
-  float* __restrict c = s->window[2].data();
+  std::int32_t* const column[3] = {s->column[0].data() + before, s->column[1].data() + before,
+                                   s->column[2].data() + before};
+  // Window row j (reflected into the image) lives in ring slot j mod block.
+  auto roll = [&](int j) {
+    const int offset = ((j % block + block) % block) * cols;
+    const int row = cv::borderInterpolate(j, rows, cv::BORDER_REFLECT_101);
+    RollRow(s->dx[row], s->dy[row], cols, s->products[0].data() + offset,
+            s->products[1].data() + offset, s->products[2].data() + offset, column[0], column[1],
+            column[2]);
+  };
+  for (int j = -before; j < block - before; ++j) roll(j);
   const float k = static_cast<float>(o.harris_k);
-  for (int y = 0; y < grey.rows; ++y) {
-    ColumnSums(*s, y - before, block, before, column[0], column[1], column[2]);
+  for (int y = 0; y < rows; ++y) {
+    if (y > 0) roll(y - before + block - 1);  // into the slot of the row that leaves
     for (int i = 0; i < 3; ++i) {
-      float* __restrict sum = s->window[i].data();
-      const float* __restrict col = column[i] - before;
-      std::copy(col, col + cols, sum);
-      for (int j = 1; j < block; ++j) {
-        for (int x = 0; x < cols; ++x) sum[x] += col[x + j];
+      std::int32_t* col = column[i];
+      for (int x = -before; x < 0; ++x)
+        col[x] = col[cv::borderInterpolate(x, cols, cv::BORDER_REFLECT_101)];
+      for (int x = cols; x < block - 1 - before + cols; ++x) {
+        col[x] = col[cv::borderInterpolate(x, cols, cv::BORDER_REFLECT_101)];
       }
+      WindowSums(s->column[i].data(), cols, block, s->window[i].data());
     }
+    const std::int32_t* __restrict a = s->window[0].data();
+    const std::int32_t* __restrict b = s->window[1].data();
+    const std::int32_t* __restrict c = s->window[2].data();
     float* __restrict r = s->response[y];
     for (int x = 0; x < cols; ++x) {
-      r[x] = a[x] * c[x] - b[x] * b[x] - k * (a[x] + c[x]) * (a[x] + c[x]);
+      const float xx = static_cast<float>(a[x]), xy = static_cast<float>(b[x]),
+                  yy = static_cast<float>(c[x]);
+      r[x] = xx * yy - xy * xy - k * (xx + yy) * (xx + yy);
     }
   }
 }
@@ -173,6 +186,16 @@ float CellBest(const cv::Mat1f& response, const cv::Rect& cell) {
 // Appends the local maxima of the response in `cell` that reach quality times the cell's best,
 // the strongest `keep` of them: min_distance rejects few of a cell's best, and sorting fewer is
 // what keeps the selection cheap.
+constexpr int kChunk = 16;
+
+// Whether one of the n <= kChunk pixels from r reaches the threshold and its 3 x 3 maximum d. It
+// reads kChunk pixels: past a cell's row end lie the border's pixels, or the next row's.
+bool AnyMaximum(const float* __restrict r, const float* __restrict d, int n, float threshold) {
+  int count = 0;
+  for (int k = 0; k < kChunk; ++k) count += (k < n) & (r[k] >= threshold) & (r[k] >= d[k]);
+  return count > 0;
+}
+
 void AppendCellCandidates(const cv::Mat1f& response, const cv::Mat1f& dilated, const cv::Rect& cell,
                           int index, double quality, size_t keep, std::vector<int>* columns,
                           std::vector<Candidate>* out) {
@@ -186,9 +209,16 @@ void AppendCellCandidates(const cv::Mat1f& response, const cv::Mat1f& dilated, c
     const float* r = response[y];
     const float* d = dilated[y];
     int n = 0;
-    for (int x = cell.x; x < cell.x + cell.width; ++x) {  // branch-free: maxima are random
-      xs[n] = x;
-      n += (r[x] >= threshold) & (r[x] >= d[x]);
+    const int end = cell.x + cell.width;
+    int x = cell.x;
+    // Most chunks hold no maximum: a vectorised test skips them.
+    for (; x < end; x += kChunk) {
+      const int chunk_end = std::min(end, x + kChunk);
+      if (!AnyMaximum(r + x, d + x, chunk_end - x, threshold)) continue;
+      for (int k = x; k < chunk_end; ++k) {  // branch-free: maxima are random
+        xs[n] = k;
+        n += (r[k] >= threshold) & (r[k] >= d[k]);
+      }
     }
     for (int i = 0; i < n; ++i) out->push_back({r[xs[i]], index, cv::Point2f(xs[i], y)});
   }
@@ -325,11 +355,13 @@ std::vector<FeatureTrack> TrackLucasKanade(const cv::Mat1b& first, const cv::Mat
                                            const std::vector<cv::Point2f>& corners,
                                            const FeatureOptions& o) {
   const cv::Size window(o.lk_window_px, o.lk_window_px);
-  // Both pyramids, with their derivatives, serve the forward and the backward pass; they are
-  // reused from call to call on a thread (see HarrisScratch).
+  // Both pyramids serve the forward and the backward pass; they are reused from call to call on a
+  // thread (see HarrisScratch). Image 2's derivatives are needed by the backward pass alone, which
+  // computes them on the few levels it uses.
   static thread_local std::vector<cv::Mat> pyramid1, pyramid2;
   const int levels1 = cv::buildOpticalFlowPyramid(first, pyramid1, window, o.lk_levels, true);
-  const int levels2 = cv::buildOpticalFlowPyramid(second, pyramid2, window, o.lk_levels, true);
+  const int levels2 = cv::buildOpticalFlowPyramid(second, pyramid2, window, o.lk_levels,
+                                                  o.lk_check_levels >= o.lk_levels);
   const int levels = std::min(levels1, levels2);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, o.lk_iterations,
                                   0.01);
@@ -339,7 +371,8 @@ std::vector<FeatureTrack> TrackLucasKanade(const cv::Mat1b& first, const cv::Mat
   cv::calcOpticalFlowPyrLK(pyramid1, pyramid2, corners, forward, status_forward, error, window,
                            levels, criteria);
   cv::calcOpticalFlowPyrLK(pyramid2, pyramid1, forward, backward, status_backward, error, window,
-                           levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+                           std::min(levels, o.lk_check_levels), criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<FeatureTrack> tracks;
   const double max_fb2 = o.max_fb_error_px * o.max_fb_error_px;
   const float max_x = float(second.cols - 1), max_y = float(second.rows - 1);

@@ -24,9 +24,12 @@ struct FeatureOptions {
   int block_size = 3;          // Harris window
   double harris_k = 0.04;
   FeatureMatcher matcher = FeatureMatcher::kLucasKanade;
-  int lk_window_px = 9;          // Lucas-Kanade window side (15-21: steadier on noisy images)
-  int lk_levels = 3;             // pyramid levels above the image
-  int lk_iterations = 5;         // Lucas-Kanade iterations per level at most
+  int lk_window_px = 9;   // Lucas-Kanade window side (15-21: steadier on noisy images)
+  int lk_levels = 3;      // pyramid levels above the image
+  int lk_iterations = 5;  // Lucas-Kanade iterations per level at most
+  // Pyramid levels of the backward pass, capped at lk_levels. It starts at the corner, so fewer
+  // levels still reach it, at a level's cost less each, but they let more false tracks pass.
+  int lk_check_levels = 8;
   double max_fb_error_px = 0.5;  // forward-backward round trip, larger drops the track
   double orb_max_hamming = 64;   // ORB: a match's largest descriptor distance
   double orb_ratio = 0.8;        // ORB: Lowe's ratio test
@@ -49,6 +52,8 @@ void Fields(V& v, FeatureOptions& o) {
   v.Int("lk_window_px", o.lk_window_px, Between(5, 101), "Lucas-Kanade window side, px");
   v.Int("lk_levels", o.lk_levels, Between(0, 8), "Lucas-Kanade pyramid levels");
   v.Int("lk_iterations", o.lk_iterations, Between(1, 100), "Lucas-Kanade iterations per level");
+  v.Int("lk_check_levels", o.lk_check_levels, Between(0, 8),
+        "pyramid levels of the backward pass (capped at lk_levels)");
   v.Num("max_fb_error_px", o.max_fb_error_px, Above(0), "forward-backward check, px");
   v.Num("orb_max_hamming", o.orb_max_hamming, Between(1, 256), "ORB: largest descriptor distance");
   v.Num("orb_ratio", o.orb_ratio, AboveUpTo(0, 1), "ORB: ratio test");

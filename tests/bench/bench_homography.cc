@@ -141,6 +141,9 @@ void BM_Pipeline(benchmark::State& state) {
                  std::string(MonoStatusName(r.mono_status)));
   state.counters["tracks"] = static_cast<double>(r.tracks.size());
   state.counters["inliers"] = r.search.inliers;
+  state.counters["features_ms"] = r.features_ms;
+  state.counters["tracking_ms"] = r.tracking_ms;
+  state.counters["search_ms"] = r.search_ms;
 }
 
 // Synthetic tracks (no images): floor points and a share of clutter off every plane.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <string>
 #include <vector>
 
 namespace floorbench {
@@ -193,6 +194,33 @@ TEST(DetectCorners, FindsCheckerboardCornersToATenthOfAPixel) {
   }
 }
 
+// The response's window sums roll from row to row over a ring of block_size rows: for even and odd
+// windows, every corner sits on (within cornerSubPix's pixel of) a 3 x 3 maximum of OpenCV's own
+// Harris response.
+TEST(DetectCorners, AreMaximaOfOpenCvsHarrisResponse) {
+  const cv::Mat1b image = Texture(kSize, 11);
+  for (const int block : {2, 3, 5, 7}) {
+    SCOPED_TRACE("block_size " + std::to_string(block));
+    FeatureOptions o;
+    o.block_size = block;
+    cv::Mat1f response, dilated;
+    cv::cornerHarris(image, response, block, 3, o.harris_k, cv::BORDER_REFLECT_101);
+    cv::dilate(response, dilated, cv::Mat());
+    const std::vector<cv::Point2f> corners = DetectCorners(image, o);
+    ASSERT_EQ(corners.size(), 500u);
+    for (const cv::Point2f& c : corners) {
+      bool on_maximum = false;
+      for (int y = int(c.y) - 1; y <= int(c.y) + 2; ++y) {
+        for (int x = int(c.x) - 1; x <= int(c.x) + 2; ++x) {
+          on_maximum |= std::hypot(x - c.x, y - c.y) <= 1.5 && response(y, x) >= dilated(y, x) &&
+                        response(y, x) > 0;
+        }
+      }
+      EXPECT_TRUE(on_maximum) << c;
+    }
+  }
+}
+
 TEST(TrackFeatures, LucasKanadeFollowsAHomography) {
   const cv::Mat1b first = Texture(kSize, 6), second = Warp(first, kMildWarp);
   const FeatureSummary s = TrackFeatures(first, second, FeatureOptions());
@@ -215,24 +243,32 @@ TEST(TrackFeatures, ForwardBackwardCheckDropsAChangedRegion) {
   // Image 2 shows other texture in a box: nothing there corresponds to image 1.
   const cv::Rect changed(200, 150, 200, 160);
   Texture(kSize, 8)(changed).copyTo(second(changed));
-  const FeatureSummary s = TrackFeatures(first, second, FeatureOptions());
-  ASSERT_EQ(s.status, Status::kOk) << s.message;
   // Corners whose true image lies well inside the box, away from the textures' seam.
   const cv::Rect deep(changed.x + 15, changed.y + 15, changed.width - 30, changed.height - 30);
-  int corners_inside = 0, kept_inside = 0, kept_outside = 0;
+  int corners_inside = 0;
   for (const cv::Point2f& c : DetectCorners(first, FeatureOptions())) {
     corners_inside += deep.contains(Apply(kMildWarp, c));
   }
-  for (const FeatureTrack& t : s.tracks) {
-    if (deep.contains(Apply(kMildWarp, t.first))) {
-      ++kept_inside;
-    } else {
-      ++kept_outside;
-    }
-  }
   ASSERT_GT(corners_inside, 30);
-  EXPECT_LT(kept_inside, 0.1 * corners_inside);
-  EXPECT_GT(kept_outside, 0.8 * (s.features - corners_inside));
+  // The backward pass over all four levels (the default) or the three finest. With one or two it
+  // keeps 6-7 of the 41 (docs/monocular.md).
+  for (const int levels : {8, 2}) {
+    SCOPED_TRACE("lk_check_levels " + std::to_string(levels));
+    FeatureOptions o;
+    o.lk_check_levels = levels;
+    const FeatureSummary s = TrackFeatures(first, second, o);
+    ASSERT_EQ(s.status, Status::kOk) << s.message;
+    int kept_inside = 0, kept_outside = 0;
+    for (const FeatureTrack& t : s.tracks) {
+      if (deep.contains(Apply(kMildWarp, t.first))) {
+        ++kept_inside;
+      } else {
+        ++kept_outside;
+      }
+    }
+    EXPECT_LT(kept_inside, 0.1 * corners_inside);
+    EXPECT_GT(kept_outside, 0.8 * (s.features - corners_inside));
+  }
 }
 
 TEST(TrackFeatures, OrbMatchesARotatedScaledView) {
