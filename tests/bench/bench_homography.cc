@@ -131,19 +131,29 @@ void BM_Mask(benchmark::State& state) {
 }
 
 // The whole pair, without (range 1 = 0) and with the dense mask.
-void BM_Pipeline(benchmark::State& state) {
+void TimePipeline(benchmark::State& state, const MonoDetectorOptions& o, const std::string& label) {
   const Pair& p = ThePair();
-  const auto method = static_cast<HomographyMethod>(state.range(0));
-  const MonoDetectorOptions o = Options(method, state.range(1) != 0);
   MonoGroundResult r;
   for (auto _ : state) r = DetectGroundMono(p.first, p.second, kK, p.r1, o);
-  state.SetLabel(std::string(HomographyMethodName(method)) + (state.range(1) ? " +mask " : " ") +
-                 std::string(MonoStatusName(r.mono_status)));
+  state.SetLabel(label + " " + std::string(MonoStatusName(r.mono_status)));
   state.counters["tracks"] = static_cast<double>(r.tracks.size());
   state.counters["inliers"] = r.search.inliers;
   state.counters["features_ms"] = r.features_ms;
   state.counters["tracking_ms"] = r.tracking_ms;
   state.counters["search_ms"] = r.search_ms;
+}
+
+void BM_Pipeline(benchmark::State& state) {
+  const auto method = static_cast<HomographyMethod>(state.range(0));
+  TimePipeline(state, Options(method, state.range(1) != 0),
+               std::string(HomographyMethodName(method)) + (state.range(1) ? " +mask" : ""));
+}
+
+// The 2-point pipeline with the backward pass of the tracks' check on the image alone.
+void BM_PipelineImageLevelCheck(benchmark::State& state) {
+  MonoDetectorOptions o = Options(HomographyMethod::kTwoPoint, false);
+  o.features.lk_check_levels = 0;
+  TimePipeline(state, o, "2pt, lk_check_levels=0");
 }
 
 // Synthetic tracks (no images): floor points and a share of clutter off every plane.
@@ -197,6 +207,7 @@ BENCHMARK(BM_Mask)->Apply(bench::Configure);
 BENCHMARK(BM_Pipeline)
     ->ArgsProduct({{kTwoPoint, kPaper, kUnconstrained, kUsac}, {0, 1}})
     ->Apply(bench::Configure);
+BENCHMARK(BM_PipelineImageLevelCheck)->Apply(bench::Configure);
 BENCHMARK(BM_SearchAtOutliers)
     ->ArgsProduct({{kTwoPoint, kPaper, kUnconstrained, kUsac}, {30, 60}})
     ->Apply(bench::Configure);
