@@ -56,11 +56,17 @@ function(floorbench_add_test module name)
   set_tests_properties(${module}/${name} PROPERTIES TIMEOUT 600)
 endfunction()
 
-# floorbench_add_benchmark(NAME SOURCES ... DEPS ...) builds target bench_NAME.
+# floorbench_add_benchmark(NAME SOURCES ... DEPS ...) builds target bench_NAME. With the tests, it
+# is also a smoke test, bench/NAME: every benchmark once, one iteration a repetition (no timing is
+# checked; a benchmark that aborts fails it).
 function(floorbench_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(bench_${name} ${ARG_SOURCES})
   target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  if(FLOORBENCH_BUILD_TESTS)
+    add_test(NAME bench/${name} COMMAND bench_${name} --benchmark_min_time=0)
+    set_tests_properties(bench/${name} PROPERTIES TIMEOUT 120)
+  endif()
 endfunction()
 
 # floorbench_keep_drivers_loaded(TEST ...): under FLOORBENCH_SANITIZE, these tests (which load
