@@ -183,9 +183,6 @@ float CellBest(const cv::Mat1f& response, const cv::Rect& cell) {
   return best;
 }
 
-// Appends the local maxima of the response in `cell` that reach quality times the cell's best,
-// the strongest `keep` of them: min_distance rejects few of a cell's best, and sorting fewer is
-// what keeps the selection cheap.
 constexpr int kChunk = 16;
 
 // Whether one of the n <= kChunk pixels from r reaches the threshold and its 3 x 3 maximum d. It
@@ -196,6 +193,9 @@ bool AnyMaximum(const float* __restrict r, const float* __restrict d, int n, flo
   return count > 0;
 }
 
+// Appends the local maxima of the response in `cell` that reach quality times the cell's best,
+// the strongest `keep` of them: min_distance rejects few of a cell's best, and sorting fewer is
+// what keeps the selection cheap.
 void AppendCellCandidates(const cv::Mat1f& response, const cv::Mat1f& dilated, const cv::Rect& cell,
                           int index, double quality, size_t keep, std::vector<int>* columns,
                           std::vector<Candidate>* out) {

@@ -28,7 +28,7 @@ struct FeatureOptions {
   int lk_levels = 3;      // pyramid levels above the image
   int lk_iterations = 5;  // Lucas-Kanade iterations per level at most
   // Pyramid levels of the backward pass, capped at lk_levels. It starts at the corner, so fewer
-  // levels still reach it, at a level's cost less each, but they let more false tracks pass.
+  // levels still reach it, each a quarter of the pass cheaper, but they let more false tracks by.
   int lk_check_levels = 8;
   double max_fb_error_px = 0.5;  // forward-backward round trip, larger drops the track
   double orb_max_hamming = 64;   // ORB: a match's largest descriptor distance
