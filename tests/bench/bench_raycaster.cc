@@ -101,12 +101,10 @@ void BM_ShadeRgb(benchmark::State& state) {
 }
 BENCHMARK(BM_ShadeRgb)->Apply(bench::Configure)->UseRealTime();
 
-// A whole RGB frame as `render` makes it: the default adaptive 2 x 2 supersampling, exposure,
-// noise.
-void BM_RgbFrame(benchmark::State& state) {
+// A whole RGB frame as `render` makes it with `camera`: rendering, exposure, noise.
+void TimeRgbFrame(benchmark::State& state, const RgbCamera& camera) {
   const Scene scene = Room();
   const RayCaster caster(scene);
-  const RgbCamera camera;
   const Eigen::Isometry3d pose = BenchPose().WorldFromCamera();
   std::uint32_t seed = 1;
   for (auto _ : state) {
@@ -116,21 +114,16 @@ void BM_RgbFrame(benchmark::State& state) {
   state.counters["supersample"] = camera.supersample;
   state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
 }
+
+// The default camera: adaptive 2 x 2 supersampling, mip-mapped textures.
+void BM_RgbFrame(benchmark::State& state) { TimeRgbFrame(state, RgbCamera()); }
 BENCHMARK(BM_RgbFrame)->Apply(bench::Configure)->UseRealTime();
 
-// The same frame with "adaptive": false: 2 x 2 rays on every pixel, textures point-sampled.
+// "adaptive": false: 2 x 2 rays on every pixel, textures point-sampled.
 void BM_RgbFrameFullGrid(benchmark::State& state) {
-  const Scene scene = Room();
-  const RayCaster caster(scene);
   RgbCamera camera;
   camera.adaptive = false;
-  const Eigen::Isometry3d pose = BenchPose().WorldFromCamera();
-  std::uint32_t seed = 1;
-  for (auto _ : state) {
-    const cv::Mat3f radiance = RenderRadiance(caster, camera, pose, {});
-    benchmark::DoNotOptimize(ExposeRgb(radiance, 1.0, camera.noise_sigma, seed++));
-  }
-  state.counters["fps"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+  TimeRgbFrame(state, camera);
 }
 BENCHMARK(BM_RgbFrameFullGrid)->Apply(bench::Configure)->UseRealTime();
 
