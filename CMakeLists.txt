@@ -65,6 +65,8 @@ if(FLOORBENCH_NATIVE)
     add_compile_options(-Wno-maybe-uninitialized)
   endif()
 endif()
+# Math functions need not set errno, so loops that take square roots vectorise; no result changes.
+add_compile_options(-fno-math-errno)
 # GCC 12 flags std::string concatenation with a false -Wrestrict at -O3 (GCC bug 105651).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)

@@ -63,14 +63,21 @@ double RobustScale(float* r, int size, double floor) {
 std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
                                  const ThresholdOptions& options, double quantization, int* kept) {
   constexpr std::uint32_t kMaxBins = 1 << 16, kNone = ~0u;
-  std::vector<std::uint32_t> bin_of(samples.size());
-  std::vector<int> start;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const double q = samples[i].z_ground_m / options.bin_m;
-    bin_of[i] = q >= 0 && q < kMaxBins ? static_cast<std::uint32_t>(q) : kNone;
-    if (bin_of[i] == kNone) continue;
-    if (bin_of[i] + 2 > start.size()) start.resize(bin_of[i] + 2, 0);
-    ++start[bin_of[i] + 1];
+  const std::size_t n = samples.size();
+  std::vector<std::uint32_t> bin_of(n);
+  // Bins first, in a loop of their own without branches (vectorised), then counted.
+  std::uint32_t top = 0;  // one past the highest bin
+  const double bin_m = options.bin_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double q = samples[i].z_ground_m / bin_m;
+    const bool in = q >= 0 && q < kMaxBins;
+    const std::uint32_t bin = static_cast<std::uint32_t>(in ? q : 0.0);
+    bin_of[i] = in ? bin : kNone;
+  }
+  for (std::size_t i = 0; i < n; ++i) top = std::max(top, bin_of[i] + 1);  // kNone + 1 is 0
+  std::vector<int> start(top > 0 ? top + 1 : 0, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bin_of[i] != kNone) ++start[bin_of[i] + 1];
   }
   for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
   *kept = start.empty() ? 0 : start.back();

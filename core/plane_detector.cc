@@ -2,14 +2,11 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
-#include <utility>
 
 #include "core/depth_io.h"
 
@@ -64,44 +61,6 @@ int CountInliers(const std::vector<Sample>& samples, const Eigen::Vector3d& m, d
   for (const Sample& s : samples) n += std::abs(a * s.u + b * s.v + c - s.w) <= t;
   return n;
 }
-
-// The range of s = alpha u + beta v + gamma over a frame: s is linear, so its corners bound it.
-std::pair<double, double> InverseDepthRange(const Eigen::Vector3d& p, int cols, int rows) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const int u : {0, cols - 1}) {
-    for (const int v : {0, rows - 1}) {
-      const double s = p[0] * u + p[1] * v + p[2];
-      lo = std::min(lo, s);
-      hi = std::max(hi, s);
-    }
-  }
-  return {lo, hi};
-}
-
-// f(s) sampled at kSize + 1 points over [max(lo, kLowest), hi] and read by linear interpolation;
-// exact below kLowest (beyond 20 m, where the relative band grows as 1/s) and without a range.
-class BandTable {
- public:
-  BandTable(std::function<double(double)> f, std::pair<double, double> range)
-      : f_(std::move(f)), lo_(std::max(range.first, kLowest)), hi_(range.second) {
-    if (!(hi_ > lo_)) return;
-    scale_ = kSize / (hi_ - lo_);
-    for (int i = 0; i <= kSize; ++i) values_[i] = f_(lo_ + i / scale_);
-  }
-  double operator()(double s) const {
-    if (scale_ == 0 || s < lo_) return f_(s);
-    const double x = std::min((s - lo_) * scale_, static_cast<double>(kSize));
-    const int i = std::min(static_cast<int>(x), kSize - 1);
-    return values_[i] + (x - i) * (values_[i + 1] - values_[i]);
-  }
-
- private:
-  static constexpr int kSize = 512;
-  static constexpr double kLowest = 0.05;
-  std::function<double(double)> f_;
-  double lo_, hi_, scale_ = 0;
-  std::array<double, kSize + 1> values_{};
-};
 
 }  // namespace
 
@@ -229,76 +188,46 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
   // Height above the plane of the point at depth z along pixel (u, v): h (1 - z s), s = 1/z_ground.
   const double h = result.plane.height_m;
   const bool constant = t.mode == ThresholdMode::kConstant;
-  const bool calibrated = t.SelfCalibrated() && result.spread.fitted;
-  const double floor_m = options.threshold.floor_m;
-  const double step_coeff = options.threshold.steps / (options.threshold.sensor.disparity_subpixel *
-                                                       k.fy * options.threshold.sensor.baseline_m);
   result.labels.create(depth.rows, depth.cols);
   if (constant) result.residual.create(depth.rows, depth.cols);
   const float h_f = static_cast<float>(h), kInf = std::numeric_limits<float>::infinity();
   const int cols = depth.cols;  // locals and __restrict let the compiler vectorise the loops
   const float a = static_cast<float>(best[0]);
-  const float floor_f = static_cast<float>(floor_m), step_f = static_cast<float>(step_coeff);
-  // Auto: the band relative to z_g = 1/s is a smooth function of s alone. It is tabulated over
-  // the frame's range of s, read at knots every kKnot pixels of a row and interpolated between,
-  // so the per-pixel loop stays free of lookups and vectorises.
-  constexpr int kKnot = 16;
-  std::vector<float> row_rel(cols);
-  const BandTable table(
-      [&](double s) { return s > 0 ? t.DepthBand(1 / s, k.fy, &result.spread) * s : 0.0; },
-      calibrated ? InverseDepthRange(best, depth.cols, depth.rows) : std::make_pair(0.0, 0.0));
-  const auto relative_band = [&](double s) { return static_cast<float>(table(s)); };
+  const BandForm band = t.Form(k.fy, &result.spread);
+  // The band relative to z_ground is a smooth function of s, which is linear along a row: it is
+  // taken at the row's knots and interpolated between, so the per-pixel loop needs no roots.
+  const int knots = RowKnots(cols);
+  std::vector<float> knot_u(knots), knot_rel(knots), row_rel(cols);
+  for (int j = 0; j < knots; ++j) knot_u[j] = static_cast<float>(RowKnotColumn(j, cols));
   for (int v = 0; v < depth.rows; ++v) {
     const float* __restrict z = depth.ptr<float>(v);
     std::uint8_t* __restrict out = result.labels.ptr<std::uint8_t>(v);
     const float row_s = static_cast<float>(best[1] * v + best[2]);
-    // z s < 1 - rel: above the plane (obstacle); z s > 1 + rel: below it (drop-off). The band is
-    // T / h, or the depth band at z_ground = 1/s turned into height; at or above the horizon
-    // (s <= 0) every point is above the plane.
-    // Branch-free bodies, one per mode, so the compiler vectorises them.
-    if (calibrated) {
-      float r1 = relative_band(best[1] * v + best[2]);
-      for (int u0 = 0; u0 < cols; u0 += kKnot) {
-        const int u1 = std::min(u0 + kKnot, cols - 1);
-        const float r0 = r1;  // each knot's band serves the spans either side of it
-        r1 = relative_band(best[0] * u1 + best[1] * v + best[2]);
-        if (u1 == u0 + kKnot) {  // a whole span: a fixed trip count, vectorised
-          const float step = (r1 - r0) * (1.f / kKnot);  // a power of two: as exact as dividing
-          float* __restrict span = row_rel.data() + u0;
-          for (int j = 0; j < kKnot; ++j) span[j] = r0 + step * static_cast<float>(j);
-          continue;
-        }
-        const float step = u1 > u0 ? (r1 - r0) / static_cast<float>(u1 - u0) : 0.f;
-        for (int u = u0; u < std::min(u0 + kKnot, cols); ++u) {
-          row_rel[u] = r0 + step * static_cast<float>(u - u0);
-        }
-      }
-      const float* __restrict band = row_rel.data();
-      for (int u = 0; u < cols; ++u) {
-        const float s = a * static_cast<float>(u) + row_s;
-        const float rel = band[u] * static_cast<float>(s > 0.f);
-        const float zs = z[u] * s;
-        const int valid = z[u] > 0.f, above = zs < 1.f - rel;
-        const int below = (s > 0.f) & (zs > 1.f + rel);
-        out[u] = static_cast<std::uint8_t>(valid * (1 + above + 2 * below));
-      }
-    } else if (constant) {
+    if (constant) {
       // Residual: height below the plane, h (z s - 1); at or above the horizon, above it.
       float* __restrict e = result.residual.ptr<float>(v);
       for (int u = 0; u < cols; ++u) {
         const float s = a * static_cast<float>(u) + row_s;
         e[u] = s > 0.f ? h_f * (z[u] * s - 1.f) : -kInf;
       }
-    } else {
-      for (int u = 0; u < cols; ++u) {
-        const float s = a * static_cast<float>(u) + row_s;
-        const float rel =
-            (floor_f * s + step_f / std::max(s, 1e-12f)) * static_cast<float>(s > 0.f);
-        const float zs = z[u] * s;
-        const int valid = z[u] > 0.f, above = zs < 1.f - rel;
-        const int below = (s > 0.f) & (zs > 1.f + rel);
-        out[u] = static_cast<std::uint8_t>(valid * (1 + above + 2 * below));
-      }
+      continue;
+    }
+    for (int j = 0; j < knots; ++j) {
+      const float s = a * knot_u[j] + row_s;
+      knot_rel[j] = band.RelativeAt(std::max(s, 1e-12f)) * static_cast<float>(s > 0.f);
+    }
+    InterpolateRowKnots(knot_rel.data(), cols, row_rel.data());
+    const float* __restrict rel_band = row_rel.data();
+    // z s < 1 - rel: above the plane (obstacle); z s > 1 + rel: below it (drop-off), with rel the
+    // depth band at z_ground = 1/s relative to z_ground; at or above the horizon (s <= 0) every
+    // point is above the plane. Branch-free, so the compiler vectorises it.
+    for (int u = 0; u < cols; ++u) {
+      const float s = a * static_cast<float>(u) + row_s;
+      const float rel = rel_band[u] * static_cast<float>(s > 0.f);
+      const float zs = z[u] * s;
+      const int valid = z[u] > 0.f, above = zs < 1.f - rel;
+      const int below = (s > 0.f) & (zs > 1.f + rel);
+      out[u] = static_cast<std::uint8_t>(valid * (1 + above + 2 * below));
     }
   }
   if (constant) LabelsFromResidual(result.residual, depth, t.constant, &result.labels);

@@ -295,46 +295,41 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
         },
         options.pitch.threshold, intrinsics.fy);
   }
-  // With a constant band the bounds are the ground depth's (the residual z - z_g is what is
-  // banded).
+  // With a constant band the residual z - z_g is what is banded, afterwards.
   const bool constant = options.pitch.threshold.mode == ThresholdMode::kConstant;
-  std::vector<float> lo(rows * kSub), hi(rows * kSub);
-  for (int j = 0; j < rows * kSub; ++j) {
-    const double zg = ground[j];
-    const double band =
-        constant ? 0.0 : options.pitch.threshold.DepthBand(zg, intrinsics.fy, &result.spread);
-    lo[j] = static_cast<float>(zg - band);
-    hi[j] = static_cast<float>(zg + band);
-  }
-  // Per image row the bounds vary smoothly with u: they are looked up every kKnot pixels and
-  // interpolated between, which keeps the per-pixel loops free of gathers (vectorised).
-  constexpr int kKnot = 16;
+  const BandForm band =
+      constant ? BandForm{} : options.pitch.threshold.Form(intrinsics.fy, &result.spread);
+  // Along an image row the rotated row, so the ground depth and the bounds, vary smoothly: they
+  // are taken at the row's knots and interpolated between.
+  const int knots = RowKnots(cols);
+  std::vector<float> knot_ground(knots), knot_lo(knots), knot_hi(knots);
   std::vector<float> row_lo(cols), row_hi(cols);
   result.labels.create(depth.rows, depth.cols);
   if (constant) result.residual.create(depth.rows, depth.cols);
   for (int v = 0; v < depth.rows; ++v) {
     const double base =
         kSub * (intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx - envelope.row_offset);
-    for (int u0 = 0; u0 < cols; u0 += kKnot) {
-      const int u1 = std::min(u0 + kKnot, cols - 1);
-      const float lo0 = lookup(lo, base + kSub * s * u0), lo1 = lookup(lo, base + kSub * s * u1);
-      const float hi0 = lookup(hi, base + kSub * s * u0), hi1 = lookup(hi, base + kSub * s * u1);
-      const float inv = u1 > u0 ? 1.f / static_cast<float>(u1 - u0) : 0.f;
-      for (int u = u0; u < std::min(u0 + kKnot, cols); ++u) {
-        const float f = static_cast<float>(u - u0) * inv;
-        row_lo[u] = lo0 + f * (lo1 - lo0);
-        row_hi[u] = hi0 + f * (hi1 - hi0);
-      }
+    for (int j = 0; j < knots; ++j) {
+      knot_ground[j] = lookup(ground, base + kSub * s * RowKnotColumn(j, cols));
     }
     const float* __restrict z = depth.ptr<float>(v);
+    if (constant) {
+      InterpolateRowKnots(knot_ground.data(), cols, row_lo.data());
+      float* __restrict e = result.residual.ptr<float>(v);
+      const float* __restrict g = row_lo.data();
+      for (int u = 0; u < cols; ++u) e[u] = z[u] - g[u];
+      continue;
+    }
+    for (int j = 0; j < knots; ++j) {
+      const float w = band.At(knot_ground[j]);
+      knot_lo[j] = knot_ground[j] - w;
+      knot_hi[j] = knot_ground[j] + w;
+    }
+    InterpolateRowKnots(knot_lo.data(), cols, row_lo.data());
+    InterpolateRowKnots(knot_hi.data(), cols, row_hi.data());
     std::uint8_t* __restrict out = result.labels.ptr<std::uint8_t>(v);
     const float* __restrict l = row_lo.data();
     const float* __restrict h = row_hi.data();
-    if (constant) {
-      float* __restrict e = result.residual.ptr<float>(v);
-      for (int u = 0; u < cols; ++u) e[u] = z[u] - l[u];
-      continue;
-    }
     for (int u = 0; u < cols; ++u) {
       const float value = z[u];
       out[u] = static_cast<std::uint8_t>((value > 0.f) * (1 + (value < l[u]) + 2 * (value > h[u])));

@@ -30,6 +30,24 @@ void ClassifyByRowBounds(const DepthImage& depth, const std::vector<float>& lo,
   }
 }
 
+void InterpolateRowKnots(const float* knot_values, int cols, float* row) {
+  const int spans = RowKnots(cols) - 1;
+  for (int j = 0; j < spans; ++j) {
+    const int u0 = j * kRowKnotPx, width = RowKnotColumn(j + 1, cols) - u0;
+    const float r0 = knot_values[j];
+    const float step = (knot_values[j + 1] - r0) / static_cast<float>(width);
+    float* __restrict span = row + u0;
+    if (width == kRowKnotPx) {  // a fixed trip count: one vector
+      // Not unrolled first: GCC 12 would then build step * i lane by lane.
+#pragma GCC unroll 1
+      for (int i = 0; i < kRowKnotPx; ++i) span[i] = r0 + step * static_cast<float>(i);
+    } else {
+      for (int i = 0; i < width; ++i) span[i] = r0 + step * static_cast<float>(i);
+    }
+  }
+  row[cols - 1] = knot_values[spans];
+}
+
 void LabelsFromResidual(const cv::Mat1f& residual, const DepthImage& depth, double band,
                         LabelImage* labels) {
   labels->create(depth.rows, depth.cols);
@@ -67,9 +85,10 @@ void ClassifyByRow(const DepthImage& depth, const std::vector<float>& ground_by_
         depth, [&](int, int v) { return v >= first_row && v <= last_row ? ground_by_row[v] : 0.f; },
         threshold, focal_px);
   }
+  const BandForm form = threshold.Form(focal_px, spread);
   std::vector<float> lo(depth.rows), hi(depth.rows);
   for (int r = 0; r < depth.rows; ++r) {
-    const double band = threshold.DepthBand(ground_by_row[r], focal_px, spread);
+    const double band = form.At(static_cast<double>(ground_by_row[r]));
     lo[r] = static_cast<float>(ground_by_row[r] - band);
     hi[r] = static_cast<float>(ground_by_row[r] + band);
   }

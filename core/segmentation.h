@@ -1,6 +1,7 @@
 // What every ground detector returns, and the per-pixel classification they share.
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,14 @@ inline Label ClassifyDepth(float z, float z_ground, float band) {
 // Per row r: obstacle when z < lo[r], drop-off when z > hi[r], ground between.
 void ClassifyByRowBounds(const DepthImage& depth, const std::vector<float>& lo,
                          const std::vector<float>& hi, LabelImage* labels);
+
+// A quantity that varies smoothly along an image row, given at knots u_j = min(j kRowKnotPx, cols -
+// 1), j = 0 .. RowKnots(cols) - 1, filled in between by linear interpolation: per-pixel loops
+// then need no lookups, divisions or roots, and vectorise.
+inline constexpr int kRowKnotPx = 16;
+inline int RowKnots(int cols) { return (cols + kRowKnotPx - 2) / kRowKnotPx + 1; }
+inline int RowKnotColumn(int j, int cols) { return std::min(j * kRowKnotPx, cols - 1); }
+void InterpolateRowKnots(const float* knot_values, int cols, float* row);
 
 // A1/A2: ground depth depends on the row only; ground_by_row has one entry per image row. In
 // threshold mode auto the band is set from the spread fitted on rows [first_row, last_row] (the

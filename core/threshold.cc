@@ -15,13 +15,23 @@ void ThresholdOptions::Check() const {
   }
 }
 
-double ThresholdOptions::DepthBand(double z_m, double focal_px, const GroundSpread* spread) const {
-  if (mode == ThresholdMode::kConstant) return constant;
-  const double step = sensor.QuantizationStep(z_m, focal_px);
-  if (mode == ThresholdMode::kSelfCalibrated && spread != nullptr && spread->fitted) {
-    return std::max(sigmas * spread->Sigma(z_m), floor_m + steps * step);
+BandForm ThresholdOptions::Form(double focal_px, const GroundSpread* spread) const {
+  BandForm form;
+  if (mode == ThresholdMode::kConstant) {
+    form.floor = constant;
+    return form;
   }
-  return floor_m + steps * step;
+  form.floor = floor_m;
+  form.step = steps * sensor.QuantizationStep(1.0, focal_px);
+  if (mode == ThresholdMode::kSelfCalibrated && spread != nullptr && spread->fitted) {
+    // sigmas x max(FormSigma(z), quantization z^2 / sqrt 12): GroundSpread::Sigma, expanded.
+    const double k2 = sigmas * sigmas;
+    form.a = k2 * spread->s0_m * spread->s0_m;
+    form.b = k2 * spread->s1 * spread->s1;
+    form.c = k2 * spread->s2_per_m * spread->s2_per_m;
+    form.q = sigmas * spread->quantization_per_m / std::sqrt(12.0);
+  }
+  return form;
 }
 
 }  // namespace floorbench

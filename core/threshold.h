@@ -1,6 +1,8 @@
 // The band around a ground model inside which a pixel counts as ground.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "core/camera.h"
@@ -17,6 +19,29 @@ enum class ThresholdMode {
 };
 
 struct GroundSpread;
+
+// The band of ThresholdOptions::DepthBand as coefficients, so that loops over pixels evaluate it
+// inline (and vectorised): at ground depth z it is max(sqrt(a + b z^2 + c z^4), q z^2, floor +
+// step z^2), the fitted spread, the quantization noise and the sensor-aware band.
+struct BandForm {
+  double a = 0, b = 0, c = 0;  // (sigmas x sigma(z))^2 = a + b z^2 + c z^4 (mode auto, fitted)
+  double q = 0;                // sigmas x the quantization noise z^2 / (8 f b sqrt 12) (same)
+  double floor = 0, step = 0;  // floor_m + steps z^2 / (8 f b); mode constant: the constant
+
+  template <typename T>
+  T At(T z) const {
+    const T z2 = z * z;
+    return std::max(std::max(std::sqrt(T(a) + (T(b) + T(c) * z2) * z2), T(q) * z2),
+                    T(floor) + T(step) * z2);
+  }
+  // The band relative to the ground depth, at inverse ground depth s = 1/z > 0: At(1/s) s.
+  template <typename T>
+  T RelativeAt(T s) const {
+    const T inv = T(1) / s;
+    return std::max(std::max(std::sqrt(T(a) * s * s + T(b) + T(c) * inv * inv), T(q) * inv),
+                    T(floor) * s + T(step) * inv);
+  }
+};
 
 struct ThresholdOptions {
   ThresholdMode mode = ThresholdMode::kConstant;
@@ -43,7 +68,10 @@ struct ThresholdOptions {
 
   // Half-width of the band in metres of depth at ground depth z, for a camera of focal length f;
   // mode auto needs the frame's spread (without one, or unfitted, it is the sensor-aware band).
-  double DepthBand(double z_m, double focal_px, const GroundSpread* spread = nullptr) const;
+  double DepthBand(double z_m, double focal_px, const GroundSpread* spread = nullptr) const {
+    return Form(focal_px, spread).At(z_m);
+  }
+  BandForm Form(double focal_px, const GroundSpread* spread = nullptr) const;
 };
 
 template <typename V>

@@ -254,6 +254,7 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
     return result;
   }
   // Per row: depth bounds of the ground band around z = f b / d(v).
+  const BandForm form = options.threshold.Form(intrinsics.fx, &result.spread);
   std::vector<float> lo(depth.rows), hi(depth.rows);
   for (int v = 0; v < depth.rows; ++v) {
     const double d = result.slope_px * v + result.intercept_px;
@@ -262,7 +263,7 @@ VDisparityResult DetectVDisparity(const DepthImage& depth, const CameraIntrinsic
       hi[v] = inf;
       continue;
     }
-    const double zg = fb / d, band = options.threshold.DepthBand(zg, intrinsics.fx, &result.spread);
+    const double zg = fb / d, band = form.At(zg);
     lo[v] = static_cast<float>(zg - band);
     hi[v] = static_cast<float>(zg + band);
   }

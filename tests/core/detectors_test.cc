@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "core/curve_detectors.h"
 #include "core/depth_io.h"
 #include "core/plane_detector.h"
 #include "core/roll_compensated.h"
+#include "core/segmentation.h"
 #include "core/vdisparity.h"
 #include "tests/core/scenes.h"
 
@@ -33,6 +35,20 @@ DoubleExponential Calibrate(const CameraPose& pose) {
   const CurveFitSummary fit = CalibrateReferenceCurve(RenderAnalytic(FloorOnly(), pose, kK).depth);
   EXPECT_TRUE(fit.ok()) << fit.message;
   return fit.curve;
+}
+
+// Knots at u_j = min(16 j, cols - 1): a linear function given there comes back at every pixel,
+// the last included, and nothing past the row is written, for every remainder of cols by 16.
+TEST(Segmentation, RowKnotsInterpolateALinearFunction) {
+  for (int cols : {1, 2, 15, 16, 17, 31, 33, 640, 641}) {
+    std::vector<float> knots(RowKnots(cols));
+    for (int j = 0; j < RowKnots(cols); ++j) knots[j] = 3.f - 0.375f * RowKnotColumn(j, cols);
+    EXPECT_EQ(RowKnotColumn(RowKnots(cols) - 1, cols), cols - 1) << cols;
+    std::vector<float> row(cols + 1, -1e9f);
+    InterpolateRowKnots(knots.data(), cols, row.data());
+    for (int u = 0; u < cols; ++u) ASSERT_NEAR(row[u], 3.f - 0.375f * u, 1e-4f) << cols << " " << u;
+    EXPECT_EQ(row[cols], -1e9f) << cols;
+  }
 }
 
 TEST(FixedPitch, SegmentsClutterAtFixedPitch) {

@@ -143,6 +143,34 @@ TEST(GroundSpread, WithoutSamplesTheBandIsTheSensorAwareOne) {
   EXPECT_DOUBLE_EQ(t.DepthBand(2.5, k.fy, nullptr), sensor.DepthBand(2.5, k.fy));
 }
 
+// The band as coefficients (what the per-pixel loops evaluate) against its parts written out:
+// sigmas x the fitted form, the quantization noise, the sensor-aware band; and relative to the
+// ground depth at inverse depth s = 1/z, in float as the loops take it.
+TEST(GroundSpread, BandFormIsTheBandItsPartsDefine) {
+  const CameraIntrinsics k = KinectV1DepthIntrinsics();
+  ThresholdOptions t = AutoBand();
+  GroundSpread spread;
+  spread.fitted = true;
+  spread.s0_m = 0.002;
+  spread.s1 = 0.004;
+  spread.s2_per_m = 0.0015;
+  spread.quantization_per_m = t.sensor.QuantizationStep(1.0, k.fy);
+  const BandForm form = t.Form(k.fy, &spread);
+  for (double z = 0.3; z < 25; z *= 1.07) {
+    const double parts = std::max(t.sigmas * std::max(spread.FormSigma(z), spread.Sigma(z)),
+                                  t.floor_m + t.steps * t.sensor.QuantizationStep(z, k.fy));
+    EXPECT_NEAR(form.At(z), parts, 1e-12 * parts) << "z = " << z;
+    const float relative = form.RelativeAt(static_cast<float>(1 / z));
+    EXPECT_NEAR(relative, parts / z, 2e-6 * parts / z) << "z = " << z;
+  }
+  // At zero depth the spread's constant term binds (4 x 2 mm over the 5 mm floor); far, its z^4.
+  EXPECT_DOUBLE_EQ(form.At(0.0), t.sigmas * spread.s0_m);
+  EXPECT_GT(form.At(8.0), t.floor_m + t.steps * t.sensor.QuantizationStep(8.0, k.fy));
+  t.mode = ThresholdMode::kConstant;
+  EXPECT_EQ(t.Form(k.fy, &spread).At(3.0), t.constant);
+  EXPECT_EQ(t.Form(k.fy, &spread).RelativeAt(0.5), t.constant * 0.5);
+}
+
 // Every depth detector in mode auto on a noisy cluttered room: the band covers the floor, and the
 // plane models (plane, V-disparity) measure the sensor's own spread; the curve methods' spread
 // also holds eq. 1's misfit of a flat floor, which the band must cover too.
