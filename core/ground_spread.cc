@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace floorbench {
@@ -13,27 +14,30 @@ namespace {
 constexpr double kMadToSigma = 1.4826;  // a Gaussian's sigma over its median absolute deviation
 const double kSqrt12 = std::sqrt(12.0);
 
-// Sum of squares of the x <= gate, and their count, in eight lanes: one double accumulator is a
-// chain of dependent adds, four cycles each.
+// Sum of squares of the x <= gate, and their count, in eight double lanes, one vector register
+// (GCC/Clang vector extensions: GCC 12 does not vectorise the lane loop itself): one accumulator
+// would be a chain of dependent adds, four cycles each. Counted in double too, which is exact.
 void GatedSquares(const float* x, int n, float gate, double* sum, int* count) {
+  using Floats = float __attribute__((vector_size(32)));
+  using Doubles = double __attribute__((vector_size(64)));
   constexpr int kLanes = 8;
-  double s[kLanes] = {};
-  int c[kLanes] = {};
+  Doubles s = {}, c = {};
+  const Doubles g = Doubles{} + static_cast<double>(gate);  // x <= gate in float iff in double
   int i = 0;
   for (; i + kLanes <= n; i += kLanes) {
-    for (int k = 0; k < kLanes; ++k) {
-      const double v = x[i + k];
-      const bool in = x[i + k] <= gate;
-      s[k] += in ? v * v : 0.0;
-      c[k] += in;
-    }
+    Floats chunk;
+    std::memcpy(&chunk, x + i, sizeof(chunk));
+    const Doubles v = __builtin_convertvector(chunk, Doubles);
+    const Doubles in = -__builtin_convertvector(v <= g, Doubles);  // true is -1
+    s += v * v * in;
+    c += in;
   }
   double total = 0;
   int kept = 0;
   for (; i < n; ++i) {
     if (x[i] <= gate) total += static_cast<double>(x[i]) * x[i], ++kept;
   }
-  for (int k = 0; k < kLanes; ++k) total += s[k], kept += c[k];
+  for (int k = 0; k < kLanes; ++k) total += s[k], kept += static_cast<int>(c[k]);
   *sum = total;
   *count = kept;
 }
