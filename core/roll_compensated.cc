@@ -18,8 +18,9 @@ struct BinGrid {
   int decimation = 1;
 };
 
+// counts: kNoBin + 1 zeros, left zero.
 double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
-                  std::vector<std::uint16_t>& counts, std::vector<int>& touched) {
+                  std::vector<std::uint16_t>& counts) {
   std::vector<std::uint16_t> row_bins;
   const cv::Mat_<std::uint16_t>& bins = grid.bins;
   const int stride = std::max(1, stride_px / grid.decimation);
@@ -46,32 +47,22 @@ double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
       const int row = std::min(static_cast<int>(v), last_row);
       gathered[i] = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
     }
-    // ... then counted: consecutive samples mostly share a bin, so runs are counted in registers
-    // and added once, and the increments do not wait on each other through memory.
-    touched.clear();
+    // ... then counted without branches (bins change every sample or two on noisy depth, which
+    // a branch mispredicts): every sample's bin incremented, the row's quarters interleaved so
+    // that a run of one bin is not one chain of increments through memory; then every sample's
+    // bin read and cleared, its first read seeing the full count. Invalid samples land in bin
+    // kNoBin, unread.
     std::uint16_t* const hist = counts.data();
-    int current = kNoBin, run = 0;
+    const int quarter = samples / 4;
+    for (int i = 0; i < quarter; ++i) {
+      for (int k = 0; k < 4; ++k) ++hist[gathered[i + k * quarter]];
+    }
+    for (int i = 4 * quarter; i < samples; ++i) ++hist[gathered[i]];
+    int peak = 0;
     for (int i = 0; i < samples; ++i) {
       const int bin = gathered[i];
-      if (bin == current) {
-        ++run;
-        continue;
-      }
-      if (current != kNoBin) {
-        if (hist[current] == 0) touched.push_back(current);
-        hist[current] = static_cast<std::uint16_t>(hist[current] + run);
-      }
-      current = bin;
-      run = 1;
-    }
-    if (current != kNoBin) {
-      if (hist[current] == 0) touched.push_back(current);
-      hist[current] = static_cast<std::uint16_t>(hist[current] + run);
-    }
-    int peak = 0;
-    for (int bin : touched) {
-      peak = std::max(peak, static_cast<int>(counts[bin]));
-      counts[bin] = 0;
+      peak = std::max(peak, bin == kNoBin ? 0 : static_cast<int>(hist[bin]));
+      hist[bin] = 0;
     }
     score += peak;
   }
@@ -98,6 +89,14 @@ std::vector<double> CoarseScores(const BinGrid& grid, const std::vector<double>&
       }
     }
   }
+  // Neighbours in raster order mostly vote into one cell: the order interleaves four quarters of
+  // the image, so that consecutive votes do not wait on each other's increment through memory.
+  std::vector<Point> order(points.size());
+  const std::size_t quarter = (points.size() + 3) / 4;
+  for (std::size_t i = 0, j = 0; i < quarter; ++i) {
+    for (std::size_t k = i; k < points.size(); k += quarter) order[j++] = points[k];
+  }
+  points.swap(order);
   const double half =
       FarthestCornerDistance(grid.cx, grid.cy, grid.bins.cols, grid.bins.rows) * grid.decimation +
       grid.decimation + 1;
@@ -147,28 +146,25 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
   grid.cy = intrinsics.cy / grid.decimation;
   const int grid_rows = (depth.rows + grid.decimation - 1) / grid.decimation;
   const int grid_cols = (depth.cols + grid.decimation - 1) / grid.decimation;
-  float z_max = 0.f;
-  for (int v = 0; v < grid_rows; ++v) {
-    const float* z = depth.ptr<float>(v * grid.decimation);
-    for (int u = 0; u < grid_cols; ++u) z_max = std::max(z_max, z[u * grid.decimation]);
-  }
-  // Bins count from 0 m, so bin edges do not move with the frame's nearest reading.
+  // Bins count from 0 m, so bin edges do not move with the frame's nearest reading. Clamped in
+  // floating point: one huge or infinite reading must not overflow the cast.
   const float inv_bin = static_cast<float>(1.0 / options.histogram_bin_m);
-  // Clamped in floating point: one huge or infinite reading must not overflow the cast.
-  const int bins = static_cast<int>(std::min(z_max * inv_bin, 65000.f)) + 2;
+  constexpr float kTopBin = 65001.f;
+  int top = 0;  // the highest bin; one loop without branches takes it with the bins (vectorised)
   grid.bins.create(grid_rows, grid_cols);
   for (int v = 0; v < grid_rows; ++v) {
     const float* z = depth.ptr<float>(v * grid.decimation);
     std::uint16_t* out = grid.bins.ptr<std::uint16_t>(v);
     for (int u = 0; u < grid_cols; ++u) {
       const float value = z[u * grid.decimation];
-      out[u] = value > 0.f ? static_cast<std::uint16_t>(std::min<float>(value * inv_bin, bins - 1))
-                           : kNoBin;
+      const bool valid = value > 0.f;
+      const auto bin = static_cast<std::uint16_t>(valid ? std::min(value * inv_bin, kTopBin) : 0.f);
+      out[u] = valid ? bin : kNoBin;
+      top = std::max(top, static_cast<int>(bin));
     }
   }
-  std::vector<std::uint16_t> counts(bins, 0);
-  std::vector<int> touched;
-  touched.reserve(bins);
+  const int bins = std::min(top, 65000) + 2;
+  std::vector<std::uint16_t> counts(kNoBin + 1, 0);
   const int steps =
       static_cast<int>(std::floor(
           (options.max_angle_deg - options.min_angle_deg) / options.angle_step_deg + 1e-9)) +
@@ -193,8 +189,7 @@ RollSearch SearchRoll(const DepthImage& depth, const CameraIntrinsics& intrinsic
     const double deg = search.best_deg + (i - kFine / 2) * fine_step;
     // The refinement stays inside the user's angle range.
     const bool inside = deg >= options.min_angle_deg - 1e-9 && deg <= options.max_angle_deg + 1e-9;
-    fine[i] = inside ? ScoreAngle(grid, deg * kRadPerDeg, options.search_stride_px, counts, touched)
-                     : -1.0;
+    fine[i] = inside ? ScoreAngle(grid, deg * kRadPerDeg, options.search_stride_px, counts) : -1.0;
     if (fine[i] > fine[fi]) fi = i;
   }
   double fine_best = search.best_deg + (fi - kFine / 2) * fine_step;
