@@ -194,8 +194,11 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
   const int cols = depth.cols;  // locals and __restrict let the compiler vectorise the loops
   const float a = static_cast<float>(best[0]);
   const BandForm band = t.Form(k.fy, &result.spread);
-  // The band relative to z_ground is a smooth function of s, which is linear along a row: it is
-  // taken at the row's knots and interpolated between, so the per-pixel loop needs no roots.
+  const float floor_f = static_cast<float>(band.floor), step_f = static_cast<float>(band.step);
+  // The band relative to z_ground is a smooth function of s, which is linear along a row. With a
+  // fitted spread it is taken at the row's knots and interpolated between, so the per-pixel loop
+  // needs no roots; the sensor-aware band alone costs one division a pixel, taken there.
+  const bool fitted = t.SelfCalibrated() && result.spread.fitted;
   const int knots = RowKnots(cols);
   std::vector<float> knot_u(knots), knot_rel(knots), row_rel(cols);
   for (int j = 0; j < knots; ++j) knot_u[j] = static_cast<float>(RowKnotColumn(j, cols));
@@ -212,23 +215,31 @@ PlaneDetectionResult DetectPlane(const DepthImage& depth, const CameraIntrinsics
       }
       continue;
     }
+    // z s < 1 - rel: above the plane (obstacle); z s > 1 + rel: below it (drop-off), with rel the
+    // depth band at z_ground = 1/s relative to z_ground; at or above the horizon (s <= 0) every
+    // point is above the plane. Branch-free, so the compiler vectorises it.
+    const auto label_row = [a, row_s, cols](const float* __restrict z, std::uint8_t* __restrict out,
+                                            const auto& relative_band) {
+      for (int u = 0; u < cols; ++u) {
+        const float s = a * static_cast<float>(u) + row_s;
+        const float rel = relative_band(u, s) * static_cast<float>(s > 0.f);
+        const float zs = z[u] * s;
+        const int valid = z[u] > 0.f, above = zs < 1.f - rel;
+        const int below = (s > 0.f) & (zs > 1.f + rel);
+        out[u] = static_cast<std::uint8_t>(valid * (1 + above + 2 * below));
+      }
+    };
+    if (!fitted) {
+      label_row(z, out, [&](int, float s) { return floor_f * s + step_f / std::max(s, 1e-12f); });
+      continue;
+    }
     for (int j = 0; j < knots; ++j) {
       const float s = a * knot_u[j] + row_s;
       knot_rel[j] = band.RelativeAt(std::max(s, 1e-12f)) * static_cast<float>(s > 0.f);
     }
     InterpolateRowKnots(knot_rel.data(), cols, row_rel.data());
     const float* __restrict rel_band = row_rel.data();
-    // z s < 1 - rel: above the plane (obstacle); z s > 1 + rel: below it (drop-off), with rel the
-    // depth band at z_ground = 1/s relative to z_ground; at or above the horizon (s <= 0) every
-    // point is above the plane. Branch-free, so the compiler vectorises it.
-    for (int u = 0; u < cols; ++u) {
-      const float s = a * static_cast<float>(u) + row_s;
-      const float rel = rel_band[u] * static_cast<float>(s > 0.f);
-      const float zs = z[u] * s;
-      const int valid = z[u] > 0.f, above = zs < 1.f - rel;
-      const int below = (s > 0.f) & (zs > 1.f + rel);
-      out[u] = static_cast<std::uint8_t>(valid * (1 + above + 2 * below));
-    }
+    label_row(z, out, [rel_band](int u, float) { return rel_band[u]; });
   }
   if (constant) LabelsFromResidual(result.residual, depth, t.constant, &result.labels);
   return result;
