@@ -192,7 +192,7 @@ GroundMask ComputeGroundMask(const cv::Mat1b& first, const cv::Mat1b& second,
     }
     if (lo > hi) continue;
     // Exact integer moments in doubles, then float; branch-free so that the loops vectorise, with
-    // the square roots in cv::sqrt (std::sqrt's errno would keep them scalar).
+    // the square roots in cv::sqrt over the row.
     for (int x = lo; x <= hi; ++x) {
       const double a = sa[x], b = sb[x];
       const float var_a = static_cast<float>(count * saa[x] - a * a);
