@@ -292,8 +292,7 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   }
   // With a constant band the residual z - z_g is what is banded, afterwards.
   const bool constant = options.pitch.threshold.mode == ThresholdMode::kConstant;
-  const BandForm band =
-      constant ? BandForm{} : options.pitch.threshold.Form(intrinsics.fy, &result.spread);
+  const BandForm band = options.pitch.threshold.Form(intrinsics.fy, &result.spread);
   // Along an image row the rotated row, so the ground depth and the bounds, vary smoothly: they
   // are taken at the row's knots and interpolated between.
   const int knots = RowKnots(cols);

@@ -157,7 +157,7 @@ TEST(GroundSpread, BandFormIsTheBandItsPartsDefine) {
   spread.quantization_per_m = t.sensor.QuantizationStep(1.0, k.fy);
   const BandForm form = t.Form(k.fy, &spread);
   for (double z = 0.3; z < 25; z *= 1.07) {
-    const double parts = std::max(t.sigmas * std::max(spread.FormSigma(z), spread.Sigma(z)),
+    const double parts = std::max(t.sigmas * spread.Sigma(z),
                                   t.floor_m + t.steps * t.sensor.QuantizationStep(z, k.fy));
     EXPECT_NEAR(form.At(z), parts, 1e-12 * parts) << "z = " << z;
     const float relative = form.RelativeAt(static_cast<float>(1 / z));
