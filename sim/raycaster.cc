@@ -280,20 +280,28 @@ void RayCaster::ForEachTile(const CameraIntrinsics& k, const Tile& tile) const {
   });
 }
 
-// What one call of Shade, ShadeSamples or ShadePoints shades with.
+// What one call of Shade, ShadeSamples or ShadePoints shades with: the camera in float, as its rays
+// are, and each light that is the same at every point (directional) sampled once.
 struct RayCaster::ShadeJob {
+  struct ConstantLight {
+    bool constant = false;
+    float to_light[3] = {0, 0, 0};
+    float irradiance[3] = {0, 0, 0};
+  };
   CameraIntrinsics k;
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d origin;
+  float rotation[9];  // world_from_camera's, row-major
+  float origin[3];
+  float cx, cy, inv_fx, inv_fy, focal;
   const std::vector<Light>* lights = nullptr;
   ShadeOptions options;
   float footprint_px = 0;                         // 0: textures point-sampled
   const std::vector<MipTexture>* mips = nullptr;  // set when footprint_px > 0
-  // A directional light is the same at every point: sampled once (directional[l] set).
-  std::vector<LightSample> at_any_point;
-  std::vector<bool> directional;
+  std::vector<ConstantLight> constant;
 };
 
+// Lanes are structures of arrays and the per-lane arithmetic is written as loops over all N lanes,
+// which compile to vector operations; only the texture lookup and non-directional lights go lane
+// by lane.
 template <int N>
 void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* ys, int count,
                             ShadedSample* out) const {
@@ -305,92 +313,140 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
   alignas(64) int shadow_valid[N];
   alignas(64) typename P::RayHit rh;
   alignas(64) typename P::Ray shadow;
-  Eigen::Vector3d point[N], normal[N], irradiance[N], arriving[N];
-  Eigen::Vector3f albedo[N];
+  alignas(64) float x[N], y[N];
   for (int i = 0; i < N; ++i) {
-    // Lanes past `count` repeat the first point, masked off.
-    const int p = i < count ? i : 0;
+    const int p = i < count ? i : 0;  // lanes past `count` repeat the first point, masked off
+    x[i] = xs[p];
+    y[i] = ys[p];
     valid[i] = i < count ? -1 : 0;
-    const Eigen::Vector3d d = job.rotation * job.k.Ray(xs[p], ys[p]);
-    SetRay(job.origin, d, kInf, i, &rh.ray);
+  }
+  const float* r = job.rotation;
+  for (int i = 0; i < N; ++i) {
+    const float cu = (x[i] - job.cx) * job.inv_fx, cv = (y[i] - job.cy) * job.inv_fy;
+    rh.ray.org_x[i] = job.origin[0];
+    rh.ray.org_y[i] = job.origin[1];
+    rh.ray.org_z[i] = job.origin[2];
+    rh.ray.dir_x[i] = r[0] * cu + r[1] * cv + r[2];
+    rh.ray.dir_y[i] = r[3] * cu + r[4] * cv + r[5];
+    rh.ray.dir_z[i] = r[6] * cu + r[7] * cv + r[8];
     rh.ray.tnear[i] = 0.f;
+    rh.ray.tfar[i] = kInf;
+    rh.ray.time[i] = 0.f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = static_cast<unsigned>(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.Ng_x[i] = rh.hit.Ng_y[i] = rh.hit.Ng_z[i] = 0.f;  // misses leave them unwritten
     rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
   }
   P::Intersect(valid, impl_->scene, &context, &rh);
-  const float focal = static_cast<float>(0.5 * (job.k.fx + job.k.fy));
-  bool any = false;
-  for (int i = 0; i < count; ++i) {
-    out[i] = {{0, 0, 0}, ShadedSample::kNoSurface, 0, {0, 0, 0}, 0, 0, 0};
-    if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
-      valid[i] = 0;
-      continue;
-    }
-    any = true;
-    const Mesh& mesh = scene_.meshes[impl_->mesh_of_geometry[rh.hit.geomID[i]]];
-    const Eigen::Vector3d d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
-    Eigen::Vector3d n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
-    n.normalize();
-    if (n.dot(d) > 0) n = -n;  // the side the camera sees
-    normal[i] = n;
+  alignas(64) float nx[N], ny[N], nz[N], px[N], py[N], pz[N], plane[N], footprint[N];
+  int hits = 0;
+  for (int i = 0; i < N; ++i) {
+    const bool hit = valid[i] != 0 && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    valid[i] = hit ? -1 : 0;
+    hits += hit;
+    const float dx = rh.ray.dir_x[i], dy = rh.ray.dir_y[i], dz = rh.ray.dir_z[i];
+    const float gx = rh.hit.Ng_x[i], gy = rh.hit.Ng_y[i], gz = rh.hit.Ng_z[i];
+    const float g2 = gx * gx + gy * gy + gz * gz;
+    const float inverse = g2 > 0.f ? 1.f / std::sqrt(g2) : 0.f;
+    const float scale = gx * dx + gy * dy + gz * dz > 0.f ? -inverse : inverse;  // camera's side
+    nx[i] = gx * scale;
+    ny[i] = gy * scale;
+    nz[i] = gz * scale;
+    const float t = hit ? rh.ray.tfar[i] : 0.f;
+    const float hx = job.origin[0] + t * dx, hy = job.origin[1] + t * dy,
+                hz = job.origin[2] + t * dz;
     // Off the surface along its normal, so occlusion rays do not hit their own triangle;
     // a few float ULPs of the position, so it holds far from the origin too.
-    const Eigen::Vector3d hit = job.origin + static_cast<double>(rh.ray.tfar[i]) * d;
-    point[i] = hit + (1e-4 + 5e-7 * hit.cwiseAbs().maxCoeff()) * n;
-    float footprint_m = 0.f;
-    if (job.footprint_px > 0) {
-      // The patch a sample stands for: footprint_px pixels at its depth, its long side
-      // stretched by the incidence; filtered over that side, as GPUs pick a mip level.
-      const double cosine = std::max(std::abs(n.dot(d)) / d.norm(), 1e-3);
-      footprint_m = static_cast<float>(job.footprint_px * rh.ray.tfar[i] / focal / cosine);
-    }
-    albedo[i] = SurfaceAlbedo(scene_, mesh, static_cast<int>(rh.hit.primID[i]), rh.hit.u[i],
-                              rh.hit.v[i], job.mips, footprint_m, &out[i].texels);
-    irradiance[i] = Eigen::Vector3d::Constant(job.options.ambient_lux);
+    const float lift = 1e-4f + 5e-7f * std::max(std::max(std::abs(hx), std::abs(hy)), std::abs(hz));
+    px[i] = hx + lift * nx[i];
+    py[i] = hy + lift * ny[i];
+    pz[i] = hz + lift * nz[i];
+    plane[i] = nx[i] * hx + ny[i] * hy + nz[i] * hz;
+    // The patch a sample stands for: footprint_px pixels at its depth, its long side stretched
+    // by the incidence; filtered over that side, as GPUs pick a mip level.
+    const float cosine = std::max(
+        std::abs(nx[i] * dx + ny[i] * dy + nz[i] * dz) / std::sqrt(dx * dx + dy * dy + dz * dz),
+        1e-3f);
+    footprint[i] = job.footprint_px * t / (job.focal * cosine);
+  }
+  alignas(64) float albedo[3][N] = {}, irradiance[3][N];
+  alignas(64) std::uint32_t lit[N] = {};
+  for (int i = 0; i < count; ++i) {
+    out[i] = {{0, 0, 0}, ShadedSample::kNoSurface, 0, {0, 0, 0}, 0, 0, 0};
+    if (valid[i] == 0) continue;
+    const Mesh& mesh = scene_.meshes[impl_->mesh_of_geometry[rh.hit.geomID[i]]];
+    const Eigen::Vector3f a =
+        SurfaceAlbedo(scene_, mesh, static_cast<int>(rh.hit.primID[i]), rh.hit.u[i], rh.hit.v[i],
+                      job.mips, footprint[i], &out[i].texels);
+    for (int c = 0; c < 3; ++c) albedo[c][i] = a[c];
     out[i].surface = rh.hit.geomID[i];
-    for (int a = 0; a < 3; ++a) out[i].normal[a] = static_cast<float>(n[a]);
-    out[i].plane_m = static_cast<float>(n.dot(hit));
+    out[i].normal[0] = nx[i];
+    out[i].normal[1] = ny[i];
+    out[i].normal[2] = nz[i];
+    out[i].plane_m = plane[i];
     out[i].depth_m = rh.ray.tfar[i];
   }
-  if (!any) return;
+  if (hits == 0) return;
+  const auto ambient = static_cast<float>(job.options.ambient_lux);
+  for (int c = 0; c < 3; ++c) std::fill_n(irradiance[c], N, ambient);
   const std::vector<Light>& lights = *job.lights;
   for (std::size_t l = 0; l < lights.size(); ++l) {
+    alignas(64) float lx[N], ly[N], lz[N], far[N], e[3][N];
+    const ShadeJob::ConstantLight& constant = job.constant[l];
     for (int i = 0; i < N; ++i) {
-      shadow_valid[i] = 0;
-      if (valid[i] == 0) continue;
-      const LightSample sample =
-          job.directional[l] ? job.at_any_point[l] : SampleLight(lights[l], point[i]);
-      const double cosine = normal[i].dot(sample.to_light);
-      arriving[i] = sample.irradiance * std::max(0.0, cosine);
-      if (!(cosine > 0) || !(sample.irradiance.maxCoeff() > 0)) continue;
-      if (!job.options.shadows) {
-        irradiance[i] += arriving[i];
-        if (l < 32) out[i].lit |= 1u << l;
+      if (constant.constant || valid[i] == 0) {
+        lx[i] = constant.to_light[0], ly[i] = constant.to_light[1], lz[i] = constant.to_light[2];
+        for (int c = 0; c < 3; ++c) e[c][i] = constant.irradiance[c];
+        far[i] = kInf;
         continue;
       }
-      shadow_valid[i] = -1;
-      const float tfar = std::isinf(sample.distance_m)
-                             ? kInf
-                             : static_cast<float>(sample.distance_m) * (1.f - 1e-5f);
-      SetRay(point[i], sample.to_light, tfar, i, &shadow);
+      const LightSample s = SampleLight(lights[l], Eigen::Vector3d(px[i], py[i], pz[i]));
+      lx[i] = static_cast<float>(s.to_light.x());
+      ly[i] = static_cast<float>(s.to_light.y());
+      lz[i] = static_cast<float>(s.to_light.z());
+      for (int c = 0; c < 3; ++c) e[c][i] = static_cast<float>(s.irradiance[c]);
+      far[i] = std::isinf(s.distance_m) ? kInf : static_cast<float>(s.distance_m) * (1.f - 1e-5f);
     }
-    if (!job.options.shadows ||
-        std::none_of(shadow_valid, shadow_valid + N, [](int m) { return m; })) {
-      continue;
-    }
-    P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
+    int rays = 0;
     for (int i = 0; i < N; ++i) {
-      if (shadow_valid[i] != 0 && shadow.tfar[i] >= 0.f) {
-        irradiance[i] += arriving[i];
-        if (l < 32) out[i].lit |= 1u << l;
-      }
+      const float cosine = nx[i] * lx[i] + ny[i] * ly[i] + nz[i] * lz[i];
+      const float facing = std::max(0.f, cosine);
+      for (int c = 0; c < 3; ++c) e[c][i] *= facing;
+      const bool reaches =
+          valid[i] != 0 && cosine > 0.f && std::max(std::max(e[0][i], e[1][i]), e[2][i]) > 0.f;
+      shadow_valid[i] = reaches ? -1 : 0;
+      rays += reaches;
+      shadow.org_x[i] = px[i];
+      shadow.org_y[i] = py[i];
+      shadow.org_z[i] = pz[i];
+      shadow.dir_x[i] = lx[i];
+      shadow.dir_y[i] = ly[i];
+      shadow.dir_z[i] = lz[i];
+      shadow.tnear[i] = 1e-4f;
+      shadow.tfar[i] = far[i];
+      shadow.time[i] = 0.f;
+      shadow.mask[i] = 0xFFFFFFFFu;
+      shadow.id[i] = static_cast<unsigned>(i);
+      shadow.flags[i] = 0;
+    }
+    if (rays == 0) continue;
+    if (job.options.shadows) P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
+    const std::uint32_t bit = l < 32 ? 1u << l : 0u;
+    for (int i = 0; i < N; ++i) {
+      // Embree marks an occluded ray by setting its tfar to -inf.
+      const bool reached = shadow_valid[i] != 0 && !(job.options.shadows && shadow.tfar[i] < 0.f);
+      for (int c = 0; c < 3; ++c) irradiance[c][i] += reached ? e[c][i] : 0.f;
+      lit[i] |= reached ? bit : 0u;
     }
   }
   for (int i = 0; i < count; ++i) {
     if (valid[i] == 0) continue;
-    const Eigen::Vector3f radiance =
-        albedo[i].cwiseProduct(irradiance[i].template cast<float>()) / std::numbers::pi_v<float>;
-    for (int a = 0; a < 3; ++a) out[i].radiance[a] = radiance[a];
+    for (int c = 0; c < 3; ++c) {
+      out[i].radiance[c] = albedo[c][i] * irradiance[c][i] / std::numbers::pi_v<float>;
+    }
+    out[i].lit = lit[i];
   }
 }
 
@@ -493,14 +549,27 @@ RayCaster::ShadeJob RayCaster::MakeJob(const CameraIntrinsics& k,
   }
   ShadeJob job;
   job.k = k;
-  job.rotation = world_from_camera.linear();
-  job.origin = world_from_camera.translation();
+  const Eigen::Matrix3d rotation = world_from_camera.linear();
+  for (int i = 0; i < 9; ++i) job.rotation[i] = static_cast<float>(rotation(i / 3, i % 3));
+  for (int i = 0; i < 3; ++i)
+    job.origin[i] = static_cast<float>(world_from_camera.translation()[i]);
+  job.cx = static_cast<float>(k.cx);
+  job.cy = static_cast<float>(k.cy);
+  job.inv_fx = static_cast<float>(1.0 / k.fx);
+  job.inv_fy = static_cast<float>(1.0 / k.fy);
+  job.focal = static_cast<float>(0.5 * (k.fx + k.fy));
   job.lights = &lights;
   job.options = options;
   job.footprint_px = footprint_px;
   for (const Light& light : lights) {
-    job.directional.push_back(light.type == Light::Type::kDirectional);
-    job.at_any_point.push_back(SampleLight(light, Eigen::Vector3d::Zero()));
+    ShadeJob::ConstantLight& c = job.constant.emplace_back();
+    if (light.type != Light::Type::kDirectional) continue;
+    const LightSample s = SampleLight(light, Eigen::Vector3d::Zero());
+    c.constant = true;
+    for (int a = 0; a < 3; ++a) {
+      c.to_light[a] = static_cast<float>(s.to_light[a]);
+      c.irradiance[a] = static_cast<float>(s.irradiance[a]);
+    }
   }
   if (footprint_px > 0) {
     std::call_once(impl_->mips_once, [&] {

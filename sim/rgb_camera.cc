@@ -168,7 +168,7 @@ bool SamePatch(const ShadedSample& a, const ShadedSample& b) {
 std::vector<int> EdgePixels(const ShadedSample* s, int cols, int rows) {
   enum : std::uint8_t { kRight = 1, kDown = 2, kDownRight = 4, kDownLeft = 8 };
   const std::size_t size = static_cast<std::size_t>(cols) * rows;
-  std::vector<std::uint8_t> split(size, 0), edge(size, 0);
+  std::vector<std::uint8_t> split(size, 0);
   ParallelFor(0, rows, [&](int v) {
     for (int u = 0; u < cols; ++u) {
       const int i = v * cols + u;
@@ -182,6 +182,8 @@ std::vector<int> EdgePixels(const ShadedSample* s, int cols, int rows) {
       split[i] = bits;
     }
   });
+  // Each row's edge pixels, then gathered in row order.
+  std::vector<std::vector<int>> in_row(rows);
   ParallelFor(0, rows, [&](int v) {
     for (int u = 0; u < cols; ++u) {
       const int i = v * cols + u;
@@ -190,13 +192,11 @@ std::vector<int> EdgePixels(const ShadedSample* s, int cols, int rows) {
         e = e || (split[i - cols] & kDown) || (u > 0 && (split[i - cols - 1] & kDownRight)) ||
             (u + 1 < cols && (split[i - cols + 1] & kDownLeft));
       }
-      edge[i] = e;
+      if (e) in_row[v].push_back(i);
     }
   });
   std::vector<int> pixels;
-  for (int i = 0; i < static_cast<int>(size); ++i) {
-    if (edge[i]) pixels.push_back(i);
-  }
+  for (const std::vector<int>& row : in_row) pixels.insert(pixels.end(), row.begin(), row.end());
   return pixels;
 }
 
@@ -214,26 +214,37 @@ cv::Mat3f RenderAdaptive(const RayCaster& caster, const CameraIntrinsics& k,
   });
   if (n == 1) return out;
   const std::vector<int> edges = EdgePixels(centre.get(), k.width, k.height);
-  std::vector<Eigen::Vector2f> points;
-  points.reserve(edges.size() * n * n);
-  for (const int i : edges) {
-    const float u = static_cast<float>(i % k.width), v = static_cast<float>(i / k.width);
-    for (int y = 0; y < n; ++y) {
-      for (int x = 0; x < n; ++x) {
-        points.emplace_back(u - 0.5f + (x + 0.5f) / n, v - 0.5f + (y + 0.5f) / n);
+  const int per_pixel = n * n;
+  std::vector<Eigen::Vector2f> points(edges.size() * per_pixel);
+  constexpr int kChunk = 1024;  // edge pixels per task
+  const int chunks = static_cast<int>((edges.size() + kChunk - 1) / kChunk);
+  const auto chunk_end = [&](int c) {
+    return std::min<std::size_t>(edges.size(), (c + 1) * kChunk);
+  };
+  ParallelFor(0, chunks, [&](int c) {
+    for (std::size_t e = static_cast<std::size_t>(c) * kChunk; e < chunk_end(c); ++e) {
+      const float u = static_cast<float>(edges[e] % k.width);
+      const float v = static_cast<float>(edges[e] / k.width);
+      Eigen::Vector2f* p = &points[e * per_pixel];
+      for (int y = 0; y < n; ++y) {
+        for (int x = 0; x < n; ++x) {
+          *p++ = {u - 0.5f + (x + 0.5f) / n, v - 0.5f + (y + 0.5f) / n};
+        }
       }
     }
-  }
+  });
   const ShadedSamples fine =
       caster.ShadePoints(k, world_from_rgb, lights, points, 1.f / n, options);
-  for (std::size_t e = 0; e < edges.size(); ++e) {
-    cv::Vec3f sum(0, 0, 0);
-    for (int j = 0; j < n * n; ++j) {
-      const float* r = fine[e * n * n + j].radiance;
-      sum += cv::Vec3f(r[0], r[1], r[2]);
+  ParallelFor(0, chunks, [&](int c) {
+    for (std::size_t e = static_cast<std::size_t>(c) * kChunk; e < chunk_end(c); ++e) {
+      cv::Vec3f sum(0, 0, 0);
+      for (int j = 0; j < per_pixel; ++j) {
+        const float* r = fine[e * per_pixel + j].radiance;
+        sum += cv::Vec3f(r[0], r[1], r[2]);
+      }
+      out(edges[e] / k.width, edges[e] % k.width) = sum / static_cast<float>(per_pixel);
     }
-    out(edges[e] / k.width, edges[e] % k.width) = sum / static_cast<float>(n * n);
-  }
+  });
   return out;
 }
 
