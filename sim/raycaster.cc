@@ -137,6 +137,7 @@ struct RayCaster::Impl {
   // The scene's textures mip-mapped, made on first use: only filtered shading needs them.
   std::once_flag mips_once;
   std::vector<MipTexture> mips;
+  std::vector<std::vector<float>> texel_density;  // per mesh, per triangle (empty: untextured)
   ~Impl() {
     if (scene != nullptr) rtcReleaseScene(scene);
     if (device != nullptr) rtcReleaseDevice(device);
@@ -294,8 +295,9 @@ struct RayCaster::ShadeJob {
   float cx, cy, inv_fx, inv_fy, focal;
   const std::vector<Light>* lights = nullptr;
   ShadeOptions options;
-  float footprint_px = 0;                         // 0: textures point-sampled
-  const std::vector<MipTexture>* mips = nullptr;  // set when footprint_px > 0
+  float footprint_px = 0;                                          // 0: textures point-sampled
+  const std::vector<MipTexture>* mips = nullptr;                   // set when footprint_px > 0
+  const std::vector<std::vector<float>>* texel_density = nullptr;  // likewise
   std::vector<ConstantLight> constant;
 };
 
@@ -376,10 +378,13 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
   for (int i = 0; i < count; ++i) {
     out[i] = {{0, 0, 0}, ShadedSample::kNoSurface, 0, {0, 0, 0}, 0, 0, 0};
     if (valid[i] == 0) continue;
-    const Mesh& mesh = scene_.meshes[impl_->mesh_of_geometry[rh.hit.geomID[i]]];
-    const Eigen::Vector3f a =
-        SurfaceAlbedo(scene_, mesh, static_cast<int>(rh.hit.primID[i]), rh.hit.u[i], rh.hit.v[i],
-                      job.mips, footprint[i], &out[i].texels);
+    const int m = impl_->mesh_of_geometry[rh.hit.geomID[i]];
+    const auto triangle = static_cast<int>(rh.hit.primID[i]);
+    const std::vector<float>* density =
+        job.texel_density != nullptr ? &(*job.texel_density)[m] : nullptr;
+    const Eigen::Vector3f a = SurfaceAlbedo(
+        scene_, scene_.meshes[m], triangle, rh.hit.u[i], rh.hit.v[i], job.mips, footprint[i],
+        &out[i].texels, density != nullptr && !density->empty() ? (*density)[triangle] : -1.f);
     for (int c = 0; c < 3; ++c) albedo[c][i] = a[c];
     out[i].surface = rh.hit.geomID[i];
     out[i].normal[0] = nx[i];
@@ -411,12 +416,14 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
     }
     int rays = 0;
     for (int i = 0; i < N; ++i) {
+      // Branch-free, with & for &&, so that the loop is one vector pass.
       const float cosine = nx[i] * lx[i] + ny[i] * ly[i] + nz[i] * lz[i];
-      const float facing = std::max(0.f, cosine);
+      const float facing = cosine > 0.f ? cosine : 0.f;
       for (int c = 0; c < 3; ++c) e[c][i] *= facing;
-      const bool reaches =
-          valid[i] != 0 && cosine > 0.f && std::max(std::max(e[0][i], e[1][i]), e[2][i]) > 0.f;
-      shadow_valid[i] = reaches ? -1 : 0;
+      const float rg = e[0][i] > e[1][i] ? e[0][i] : e[1][i];
+      const float brightest = rg > e[2][i] ? rg : e[2][i];
+      const int reaches = (valid[i] != 0) & (cosine > 0.f) & (brightest > 0.f);
+      shadow_valid[i] = -reaches;
       rays += reaches;
       shadow.org_x[i] = px[i];
       shadow.org_y[i] = py[i];
@@ -434,9 +441,10 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
     if (rays == 0) continue;
     if (job.options.shadows) P::Occluded(shadow_valid, impl_->scene, &context, &shadow);
     const std::uint32_t bit = l < 32 ? 1u << l : 0u;
+    const int shadows = job.options.shadows ? 1 : 0;
     for (int i = 0; i < N; ++i) {
       // Embree marks an occluded ray by setting its tfar to -inf.
-      const bool reached = shadow_valid[i] != 0 && !(job.options.shadows && shadow.tfar[i] < 0.f);
+      const int reached = (shadow_valid[i] != 0) & !(shadows & (shadow.tfar[i] < 0.f));
       for (int c = 0; c < 3; ++c) irradiance[c][i] += reached ? e[c][i] : 0.f;
       lit[i] |= reached ? bit : 0u;
     }
@@ -575,8 +583,20 @@ RayCaster::ShadeJob RayCaster::MakeJob(const CameraIntrinsics& k,
     std::call_once(impl_->mips_once, [&] {
       for (const cv::Mat3b& texture : scene_.textures)
         impl_->mips.push_back(BuildMipTexture(texture));
+      for (const Mesh& mesh : scene_.meshes) {
+        std::vector<float>& density = impl_->texel_density.emplace_back();
+        if (mesh.material < 0 || mesh.uvs.empty() ||
+            scene_.materials[static_cast<std::size_t>(mesh.material)].texture < 0) {
+          continue;
+        }
+        density.resize(mesh.triangles.size());
+        for (std::size_t t = 0; t < density.size(); ++t) {
+          density[t] = TexelDensity(scene_, mesh, static_cast<int>(t));
+        }
+      }
     });
     job.mips = &impl_->mips;
+    job.texel_density = &impl_->texel_density;
   }
   return job;
 }

@@ -99,9 +99,26 @@ Eigen::Vector3f SampleTextureLod(const MipTexture& texture, const Eigen::Vector2
   return (1.f - f) * fine + f * SampleTexture(texture.levels[level + 1], uv);
 }
 
+float TexelDensity(const Scene& scene, const Mesh& mesh, int triangle) {
+  if (mesh.material < 0 || mesh.uvs.empty()) return 0.f;
+  const int texture = scene.materials[static_cast<std::size_t>(mesh.material)].texture;
+  if (texture < 0) return 0.f;
+  // The square root of the triangle's area in texels over its area in square metres.
+  const Eigen::Vector3i& t = mesh.triangles[static_cast<std::size_t>(triangle)];
+  const Eigen::Vector3f e1 = mesh.vertices[t[1]] - mesh.vertices[t[0]];
+  const Eigen::Vector3f e2 = mesh.vertices[t[2]] - mesh.vertices[t[0]];
+  const Eigen::Vector2f d1 = mesh.uvs[t[1]] - mesh.uvs[t[0]];
+  const Eigen::Vector2f d2 = mesh.uvs[t[2]] - mesh.uvs[t[0]];
+  const float area = e1.cross(e2).norm();
+  const cv::Mat3b& base_level = scene.textures[static_cast<std::size_t>(texture)];
+  const float uv_area = std::abs(d1.x() * d2.y() - d1.y() * d2.x()) *
+                        static_cast<float>(base_level.cols) * static_cast<float>(base_level.rows);
+  return area > 0.f ? std::sqrt(uv_area / area) : 0.f;
+}
+
 Eigen::Vector3f SurfaceAlbedo(const Scene& scene, const Mesh& mesh, int triangle, float b1,
                               float b2, const std::vector<MipTexture>* mips, float footprint_m,
-                              float* footprint_texels) {
+                              float* footprint_texels, float texel_density) {
   if (footprint_texels != nullptr) *footprint_texels = 0.f;
   if (mesh.material < 0) return Eigen::Vector3f::Constant(0.8f);  // no material: light grey
   const Material& material = scene.materials[static_cast<std::size_t>(mesh.material)];
@@ -119,17 +136,9 @@ Eigen::Vector3f SurfaceAlbedo(const Scene& scene, const Mesh& mesh, int triangle
     if (mips == nullptr || !(footprint_m > 0.f)) {
       albedo = albedo.cwiseProduct(SampleTexture(scene.textures[texture], uv.cast<float>()));
     } else {
-      // Texels per metre on this triangle: the square root of its UV area over its area.
-      const Eigen::Vector3f e1 = mesh.vertices[t[1]] - mesh.vertices[t[0]];
-      const Eigen::Vector3f e2 = mesh.vertices[t[2]] - mesh.vertices[t[0]];
-      const Eigen::Vector2f d1 = mesh.uvs[t[1]] - mesh.uvs[t[0]];
-      const Eigen::Vector2f d2 = mesh.uvs[t[2]] - mesh.uvs[t[0]];
-      const float area = e1.cross(e2).norm();
-      const cv::Mat3b& base_level = scene.textures[texture];
-      const float uv_area = std::abs(d1.x() * d2.y() - d1.y() * d2.x()) *
-                            static_cast<float>(base_level.cols) *
-                            static_cast<float>(base_level.rows);
-      const float texels = area > 0.f ? footprint_m * std::sqrt(uv_area / area) : 0.f;
+      const float density =
+          texel_density >= 0.f ? texel_density : TexelDensity(scene, mesh, triangle);
+      const float texels = footprint_m * density;
       if (footprint_texels != nullptr) *footprint_texels = texels;
       const float lod = texels > 1.f ? std::log2(texels) : 0.f;
       albedo = albedo.cwiseProduct(SampleTextureLod((*mips)[texture], uv.cast<float>(), lod));

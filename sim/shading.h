@@ -34,10 +34,16 @@ Eigen::Vector3f SampleTextureLod(const MipTexture& texture, const Eigen::Vector2
 // (1 - b1 - b2) v0 + b1 v1 + b2 v2): base colour factor times texture. With `mips` (one per scene
 // texture) and footprint_m > 0, the side of the surface patch a sample stands for, the texture is
 // filtered over it (mip-mapped), and *footprint_texels (if given) set to its side in texels (0
-// without a texture); else point-sampled.
+// without a texture); else point-sampled. texel_density: the triangle's TexelDensity, if the caller
+// keeps them (< 0: worked out here).
 Eigen::Vector3f SurfaceAlbedo(const Scene& scene, const Mesh& mesh, int triangle, float b1,
                               float b2, const std::vector<MipTexture>* mips = nullptr,
-                              float footprint_m = 0.f, float* footprint_texels = nullptr);
+                              float footprint_m = 0.f, float* footprint_texels = nullptr,
+                              float texel_density = -1.f);
+
+// Texels of the mesh's texture per metre on one triangle (0: no texture, or a degenerate
+// triangle): how a footprint in metres becomes a mip level.
+float TexelDensity(const Scene& scene, const Mesh& mesh, int triangle);
 
 // One light as seen from a surface point.
 struct LightSample {
