@@ -301,12 +301,68 @@ struct RayCaster::ShadeJob {
   std::vector<ConstantLight> constant;
 };
 
+// One packet's samples, lane by lane: ShadedSamples' fields for at most 16 rays.
+struct RayCaster::Lanes {
+  alignas(64) float radiance[3][16];
+  alignas(64) std::uint32_t surface[16];
+  alignas(64) std::uint32_t lit[16];
+  alignas(64) float normal[3][16];
+  alignas(64) float plane_m[16];
+  alignas(64) float depth_m[16];
+  alignas(64) float texels[16];
+};
+
+ShadedSamples::ShadedSamples(std::size_t n)
+    : size(n), storage_(std::make_unique_for_overwrite<std::byte[]>(11 * n * sizeof(float))) {
+  static_assert(sizeof(float) == sizeof(std::uint32_t));
+  std::byte* next = storage_.get();
+  const auto take = [&]<typename T>(T*& field) {
+    field = reinterpret_cast<T*>(next);  // a byte array provides storage for implicit objects
+    next += n * sizeof(T);
+  };
+  for (int c = 0; c < 3; ++c) take(radiance[c]);
+  take(surface);
+  take(lit);
+  for (int c = 0; c < 3; ++c) take(normal[c]);
+  take(plane_m);
+  take(depth_m);
+  take(texels);
+}
+
+namespace {
+
+// Lanes [lane, lane + n) of a packet into samples [index, index + n). Element by element: a call
+// to memmove for four floats cost more than the copy.
+template <typename T>
+void CopyRun(const T* from, int n, T* to) {
+  if (n == 4) {  // a row of a 4 x 4 packet: one vector move
+    for (int i = 0; i < 4; ++i) to[i] = from[i];
+  } else {
+    for (int i = 0; i < n; ++i) to[i] = from[i];
+  }
+}
+
+template <typename Lanes>
+void CopyLanes(const Lanes& from, int lane, int n, ShadedSamples* to, std::size_t index) {
+  for (int c = 0; c < 3; ++c) {
+    CopyRun(from.radiance[c] + lane, n, to->radiance[c] + index);
+    CopyRun(from.normal[c] + lane, n, to->normal[c] + index);
+  }
+  CopyRun(from.surface + lane, n, to->surface + index);
+  CopyRun(from.lit + lane, n, to->lit + index);
+  CopyRun(from.plane_m + lane, n, to->plane_m + index);
+  CopyRun(from.depth_m + lane, n, to->depth_m + index);
+  CopyRun(from.texels + lane, n, to->texels + index);
+}
+
+}  // namespace
+
 // Lanes are structures of arrays and the per-lane arithmetic is written as loops over all N lanes,
 // which compile to vector operations; only the texture lookup and non-directional lights go lane
 // by lane.
 template <int N>
 void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* ys, int count,
-                            ShadedSample* out) const {
+                            Lanes* out) const {
   using P = Packet<N>;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -375,8 +431,16 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
   }
   alignas(64) float albedo[3][N] = {}, irradiance[3][N];
   alignas(64) std::uint32_t lit[N] = {};
+  for (int i = 0; i < N; ++i) {
+    out->surface[i] = valid[i] != 0 ? rh.hit.geomID[i] : ShadedSamples::kNoSurface;
+    out->normal[0][i] = valid[i] != 0 ? nx[i] : 0.f;
+    out->normal[1][i] = valid[i] != 0 ? ny[i] : 0.f;
+    out->normal[2][i] = valid[i] != 0 ? nz[i] : 0.f;
+    out->plane_m[i] = valid[i] != 0 ? plane[i] : 0.f;
+    out->depth_m[i] = valid[i] != 0 ? rh.ray.tfar[i] : 0.f;
+    out->texels[i] = 0.f;
+  }
   for (int i = 0; i < count; ++i) {
-    out[i] = {{0, 0, 0}, ShadedSample::kNoSurface, 0, {0, 0, 0}, 0, 0, 0};
     if (valid[i] == 0) continue;
     const int m = impl_->mesh_of_geometry[rh.hit.geomID[i]];
     const auto triangle = static_cast<int>(rh.hit.primID[i]);
@@ -384,16 +448,14 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
         job.texel_density != nullptr ? &(*job.texel_density)[m] : nullptr;
     const Eigen::Vector3f a = SurfaceAlbedo(
         scene_, scene_.meshes[m], triangle, rh.hit.u[i], rh.hit.v[i], job.mips, footprint[i],
-        &out[i].texels, density != nullptr && !density->empty() ? (*density)[triangle] : -1.f);
+        &out->texels[i], density != nullptr && !density->empty() ? (*density)[triangle] : -1.f);
     for (int c = 0; c < 3; ++c) albedo[c][i] = a[c];
-    out[i].surface = rh.hit.geomID[i];
-    out[i].normal[0] = nx[i];
-    out[i].normal[1] = ny[i];
-    out[i].normal[2] = nz[i];
-    out[i].plane_m = plane[i];
-    out[i].depth_m = rh.ray.tfar[i];
   }
-  if (hits == 0) return;
+  if (hits == 0) {
+    for (int c = 0; c < 3; ++c) std::fill_n(out->radiance[c], N, 0.f);
+    std::fill_n(out->lit, N, 0u);
+    return;
+  }
   const auto ambient = static_cast<float>(job.options.ambient_lux);
   for (int c = 0; c < 3; ++c) std::fill_n(irradiance[c], N, ambient);
   const std::vector<Light>& lights = *job.lights;
@@ -449,50 +511,60 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
       lit[i] |= reached ? bit : 0u;
     }
   }
-  for (int i = 0; i < count; ++i) {
-    if (valid[i] == 0) continue;
+  for (int i = 0; i < N; ++i) {
     for (int c = 0; c < 3; ++c) {
-      out[i].radiance[c] = albedo[c][i] * irradiance[c][i] / std::numbers::pi_v<float>;
+      out->radiance[c][i] =
+          valid[i] != 0 ? albedo[c][i] * irradiance[c][i] / std::numbers::pi_v<float> : 0.f;
     }
-    out[i].lit = lit[i];
+    out->lit[i] = valid[i] != 0 ? lit[i] : 0u;
   }
 }
 
 void RayCaster::ShadeRun(const ShadeJob& job, const float* xs, const float* ys, int count,
-                         ShadedSample* out) const {
+                         ShadedSamples* out, std::size_t first) const {
   const int n = packet_width_;
+  Lanes lanes;
   for (int i = 0; i < count; i += n) {
     const int m = std::min(n, count - i);
     if (n == 16) {
-      ShadePacket<16>(job, xs + i, ys + i, m, out + i);
+      ShadePacket<16>(job, xs + i, ys + i, m, &lanes);
     } else if (n == 8) {
-      ShadePacket<8>(job, xs + i, ys + i, m, out + i);
+      ShadePacket<8>(job, xs + i, ys + i, m, &lanes);
     } else {
-      ShadePacket<4>(job, xs + i, ys + i, m, out + i);
+      ShadePacket<4>(job, xs + i, ys + i, m, &lanes);
     }
+    CopyLanes(lanes, 0, m, out, first + i);
   }
 }
 
-template <typename Sink>
-void RayCaster::ShadeGrid(const ShadeJob& job, const Sink& sink) const {
+template <typename Store>
+void RayCaster::ShadeGrid(const ShadeJob& job, const Store& store) const {
   // Packets are blocks of the image (4 x 4 for 16 rays), the most coherent rays.
   const int w = packet_width_ == 4 ? 2 : 4, h = packet_width_ / w;
   ForEachTile(job.k, [&](int x0, int y0, int x1, int y1) {
     const FlushDenormals flush;
     float xs[16], ys[16];
-    int us[16], vs[16];
-    ShadedSample shaded[16];
+    Lanes lanes;
     for (int by = y0; by < y1; by += h) {
       for (int bx = x0; bx < x1; bx += w) {
+        const int across = std::min(bx + w, x1) - bx, down = std::min(by + h, y1) - by;
         int m = 0;
-        for (int v = by; v < std::min(by + h, y1); ++v) {
-          for (int u = bx; u < std::min(bx + w, x1); ++u, ++m) {
-            xs[m] = static_cast<float>(us[m] = u);
-            ys[m] = static_cast<float>(vs[m] = v);
+        for (int v = by; v < by + down; ++v) {
+          for (int u = bx; u < bx + across; ++u, ++m) {
+            xs[m] = static_cast<float>(u);
+            ys[m] = static_cast<float>(v);
           }
         }
-        ShadeRun(job, xs, ys, m, shaded);
-        for (int i = 0; i < m; ++i) sink(us[i], vs[i], shaded[i]);
+        if (packet_width_ == 16) {
+          ShadePacket<16>(job, xs, ys, m, &lanes);
+        } else if (packet_width_ == 8) {
+          ShadePacket<8>(job, xs, ys, m, &lanes);
+        } else {
+          ShadePacket<4>(job, xs, ys, m, &lanes);
+        }
+        for (int r = 0; r < down; ++r) {
+          store(lanes, r * across, across, static_cast<std::size_t>(by + r) * job.k.width + bx);
+        }
       }
     }
   });
@@ -505,9 +577,10 @@ ShadedSamples RayCaster::ShadeSamples(const CameraIntrinsics& k,
   k.Check();
   options.Check();
   const ShadeJob job = MakeJob(k, world_from_camera, lights, footprint_px, options);
-  auto out =
-      std::make_unique_for_overwrite<ShadedSample[]>(static_cast<std::size_t>(k.width) * k.height);
-  ShadeGrid(job, [&](int u, int v, const ShadedSample& s) { out[v * k.width + u] = s; });
+  ShadedSamples out(static_cast<std::size_t>(k.width) * k.height);
+  ShadeGrid(job, [&](const Lanes& lanes, int lane, int n, std::size_t index) {
+    CopyLanes(lanes, lane, n, &out, index);
+  });
   return out;
 }
 
@@ -519,7 +592,7 @@ ShadedSamples RayCaster::ShadePoints(const CameraIntrinsics& k,
   k.Check();
   options.Check();
   const ShadeJob job = MakeJob(k, world_from_camera, lights, footprint_px, options);
-  auto out = std::make_unique_for_overwrite<ShadedSample[]>(points.size());
+  ShadedSamples out(points.size());
   constexpr int kChunk = 256;  // points per task: a multiple of every packet width
   const int chunks = static_cast<int>((points.size() + kChunk - 1) / kChunk);
   ParallelFor(0, chunks, [&](int c) {
@@ -531,7 +604,7 @@ ShadedSamples RayCaster::ShadePoints(const CameraIntrinsics& k,
       ys[i] = points[first + i].y();
     }
     const FlushDenormals flush;
-    ShadeRun(job, xs, ys, m, out.get() + first);
+    ShadeRun(job, xs, ys, m, &out, first);
   });
   return out;
 }
@@ -541,9 +614,12 @@ cv::Mat3f RayCaster::Shade(const CameraIntrinsics& k, const Eigen::Isometry3d& w
   k.Check();
   options.Check();
   cv::Mat3f out(k.height, k.width);
+  auto* rgb = reinterpret_cast<float*>(out.data);  // continuous: R, G, B per pixel
   ShadeGrid(MakeJob(k, world_from_camera, lights, 0.f, options),
-            [&](int u, int v, const ShadedSample& s) {
-              out(v, u) = cv::Vec3f(s.radiance[0], s.radiance[1], s.radiance[2]);
+            [&](const Lanes& lanes, int lane, int n, std::size_t index) {
+              for (int i = 0; i < n; ++i) {
+                for (int c = 0; c < 3; ++c) rgb[3 * (index + i) + c] = lanes.radiance[c][lane + i];
+              }
             });
   return out;
 }

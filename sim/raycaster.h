@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -38,21 +39,25 @@ struct ShadeOptions {
   void Check() const;
 };
 
-// One shaded camera sample, with what tells a surface's inside from an edge: the surface it hit,
-// that surface's plane and the lights that reach the point.
-// Trivially constructible, so a frame's worth is allocated without being written twice; the
-// caster sets every field.
-struct ShadedSample {
+// Shaded camera samples, one array per field, so that neighbours compare in vector operations:
+// each sample's radiance and what tells a surface's inside from an edge (the surface it hit, that
+// surface's plane, the lights that reach the point). The arrays are allocated without being
+// written twice; the caster sets every element.
+struct ShadedSamples {
   static constexpr std::uint32_t kNoSurface = 0xFFFFFFFFu;
-  float radiance[3];      // linear R, G, B
-  std::uint32_t surface;  // the mesh (Embree geometry) hit, kNoSurface for none
-  std::uint32_t lit;      // bit l: light l (of the first 32) reaches the point
-  float normal[3];        // unit, towards the camera
-  float plane_m;          // normal . point: with the normal, the hit's plane
-  float depth_m;          // z-depth of the hit
-  float texels;           // the footprint's side in texels of the surface's texture (0: none)
+  explicit ShadedSamples(std::size_t n);
+  std::size_t size = 0;
+  float* radiance[3];      // linear R, G, B
+  std::uint32_t* surface;  // the mesh (Embree geometry) hit, kNoSurface for none
+  std::uint32_t* lit;      // bit l: light l (of the first 32) reaches the point
+  float* normal[3];        // unit, towards the camera
+  float* plane_m;          // normal . point: with the normal, the hit's plane
+  float* depth_m;          // z-depth of the hit
+  float* texels;           // the footprint's side in texels of the surface's texture (0: none)
+
+ private:
+  std::unique_ptr<std::byte[]> storage_;  // every field's array, in one allocation
 };
-using ShadedSamples = std::unique_ptr<ShadedSample[]>;
 
 class RayCaster {
  public:
@@ -97,16 +102,20 @@ class RayCaster {
   void CastTile(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
                 const CastOptions& options, int x0, int y0, int x1, int y1, CastResult* out) const;
   struct ShadeJob;
+  struct Lanes;
   ShadeJob MakeJob(const CameraIntrinsics& k, const Eigen::Isometry3d& world_from_camera,
                    const std::vector<Light>& lights, float footprint_px,
                    const ShadeOptions& options) const;
   template <int N>
   void ShadePacket(const ShadeJob& job, const float* xs, const float* ys, int count,
-                   ShadedSample* out) const;
-  template <typename Sink>  // sink(u, v, sample) for every pixel
-  void ShadeGrid(const ShadeJob& job, const Sink& sink) const;
+                   Lanes* out) const;
+  // Every pixel's sample: store(lanes, lane, n, index) takes lanes [lane, lane + n) of a packet
+  // as the pixels from row-major index `index` on.
+  template <typename Store>
+  void ShadeGrid(const ShadeJob& job, const Store& store) const;
+  // Samples xs, ys into out from index `first` on.
   void ShadeRun(const ShadeJob& job, const float* xs, const float* ys, int count,
-                ShadedSample* out) const;
+                ShadedSamples* out, std::size_t first) const;
   template <typename Tile>
   void ForEachTile(const CameraIntrinsics& k, const Tile& tile) const;
 

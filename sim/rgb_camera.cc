@@ -139,61 +139,95 @@ Json RgbCameraJson(const RgbCamera& c) {
 
 namespace {
 
-// Two samples of one surface patch: the same mesh, plane, lights and, where a pixel covers about a
-// texel, colour. Where neighbours are not, an edge, a crease, a shadow boundary or a texture's
-// edge crosses their pixels.
-bool SamePatch(const ShadedSample& a, const ShadedSample& b) {
-  if (a.surface != b.surface || a.lit != b.lit) return false;
-  if (a.surface == ShadedSample::kNoSurface) return true;
-  const float tolerance = 1e-3f + 0.01f * std::max(a.depth_m, b.depth_m);
-  const float cosine =
-      a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1] + a.normal[2] * b.normal[2];
-  if (std::abs(a.plane_m - b.plane_m) > tolerance || !(cosine > 0.9995f)) return false;
+// The sample fields neighbours are compared on, as plain pointers for the vectoriser.
+struct Columns {
+  explicit Columns(const ShadedSamples& s)
+      : r{s.radiance[0], s.radiance[1], s.radiance[2]},
+        n{s.normal[0], s.normal[1], s.normal[2]},
+        surface(s.surface),
+        lit(s.lit),
+        plane(s.plane_m),
+        depth(s.depth_m),
+        texels(s.texels) {}
+  const float* r[3];
+  const float* n[3];
+  const std::uint32_t* surface;
+  const std::uint32_t* lit;
+  const float *plane, *depth, *texels;
+};
+
+// Samples a and b of one surface patch: the same mesh, plane, lights and, where a pixel covers
+// about a texel, colour. Where neighbours are not, an edge, a crease, a shadow boundary or a
+// texture's edge crosses their pixels. Every test is evaluated and combined with &, so loops over
+// a row of pixels are vector operations.
+inline bool SamePatch(const Columns& s, std::size_t a, std::size_t b) {
+  // std::max of values, not of references: a select the vectoriser takes.
+  const auto max = [](float x, float y) { return x < y ? y : x; };
+  const float tolerance = 1e-3f + 0.01f * max(s.depth[a], s.depth[b]);
+  const float cosine = s.n[0][a] * s.n[0][b] + s.n[1][a] * s.n[1][b] + s.n[2][a] * s.n[2][b];
+  const bool same_plane = !(std::abs(s.plane[a] - s.plane[b]) > tolerance) & (cosine > 0.9995f);
   // A texture's edge: a pixel covering half a texel to 16 (finer, bilinear is smooth at pixel
   // scale; much coarser, the isotropic mip level blurs as much as four rays would) next to one
   // of half or less its brightness in some channel, which one sample would alias. Grain (carpet,
   // wood) is gentler and stays one sample.
-  const float texels = std::max(a.texels, b.texels);
-  if (texels < 0.5f || texels > 16.f) return true;
+  const float texels = max(s.texels[a], s.texels[b]);
+  const bool texture_scale = !(texels < 0.5f) & !(texels > 16.f);
+  bool contrast = false;
   for (int c = 0; c < 3; ++c) {
-    const float hi = std::max(a.radiance[c], b.radiance[c]);
-    if (std::abs(a.radiance[c] - b.radiance[c]) > 0.5f * hi) return false;
+    const float hi = max(s.r[c][a], s.r[c][b]);
+    contrast |= std::abs(s.r[c][a] - s.r[c][b]) > 0.5f * hi;
   }
-  return true;
+  const bool none = s.surface[a] == ShadedSamples::kNoSurface;
+  return (s.surface[a] == s.surface[b]) & (s.lit[a] == s.lit[b]) &
+         (none | (same_plane & !(texture_scale & contrast)));
+}
+
+// bit in bits[u] for each u in [begin, end) where sample row + u and its neighbour row_b + u + du
+// are not of one patch. Kept out of line, with its own copies, so that it vectorises: inlined into
+// a lambda, its byte stores might alias what the lambda holds by reference.
+[[gnu::noinline]] void MarkSplits(const Columns s, std::size_t row, std::size_t row_b, int du,
+                                  int begin, int end, std::uint8_t bit,
+                                  std::uint8_t* __restrict bits) {
+  for (int u = begin; u < end; ++u) bits[u] |= SamePatch(s, row + u, row_b + u + du) ? 0 : bit;
 }
 
 // Pixels whose 3 x 3 neighbourhood holds more than one patch. Each pixel tests its right and three
 // lower neighbours (bits of `split`), then takes the bits that name it: rows run in parallel, each
-// writing its own.
-std::vector<int> EdgePixels(const ShadedSample* s, int cols, int rows) {
+// writing its own, and each neighbour is one pass over the row.
+std::vector<int> EdgePixels(const ShadedSamples& samples, int cols, int rows) {
   enum : std::uint8_t { kRight = 1, kDown = 2, kDownRight = 4, kDownLeft = 8 };
-  const std::size_t size = static_cast<std::size_t>(cols) * rows;
-  std::vector<std::uint8_t> split(size, 0);
+  const Columns s(samples);
+  std::vector<std::uint8_t> split(static_cast<std::size_t>(cols) * rows, 0);
   ParallelFor(0, rows, [&](int v) {
-    for (int u = 0; u < cols; ++u) {
-      const int i = v * cols + u;
-      std::uint8_t bits = 0;
-      if (u + 1 < cols && !SamePatch(s[i], s[i + 1])) bits |= kRight;
-      if (v + 1 < rows) {
-        if (!SamePatch(s[i], s[i + cols])) bits |= kDown;
-        if (u + 1 < cols && !SamePatch(s[i], s[i + cols + 1])) bits |= kDownRight;
-        if (u > 0 && !SamePatch(s[i], s[i + cols - 1])) bits |= kDownLeft;
-      }
-      split[i] = bits;
-    }
+    const std::size_t row = static_cast<std::size_t>(v) * cols, below = row + cols;
+    std::uint8_t* bits = split.data() + row;
+    MarkSplits(s, row, row, 1, 0, cols - 1, kRight, bits);
+    if (v + 1 == rows) return;
+    MarkSplits(s, row, below, 0, 0, cols, kDown, bits);
+    MarkSplits(s, row, below, 1, 0, cols - 1, kDownRight, bits);
+    MarkSplits(s, row, below, -1, 1, cols, kDownLeft, bits);
   });
-  // Each row's edge pixels, then gathered in row order.
-  std::vector<std::vector<int>> in_row(rows);
+  std::vector<std::vector<int>> in_row(rows);  // each row's edge pixels, gathered in row order
   ParallelFor(0, rows, [&](int v) {
-    for (int u = 0; u < cols; ++u) {
-      const int i = v * cols + u;
-      bool e = split[i] != 0 || (u > 0 && (split[i - 1] & kRight));
-      if (v > 0) {
-        e = e || (split[i - cols] & kDown) || (u > 0 && (split[i - cols - 1] & kDownRight)) ||
-            (u + 1 < cols && (split[i - cols + 1] & kDownLeft));
-      }
-      if (e) in_row[v].push_back(i);
+    const int cols_here = cols;
+    const std::size_t row = static_cast<std::size_t>(v) * cols_here;
+    const std::uint8_t* bits = split.data() + row;
+    std::vector<std::uint8_t> edge(bits, bits + cols_here);
+    for (int u = 1; u < cols_here; ++u) edge[u] |= bits[u - 1] & kRight;
+    if (v > 0) {
+      const std::uint8_t* above = bits - cols_here;
+      for (int u = 0; u < cols_here; ++u) edge[u] |= above[u] & kDown;
+      for (int u = 1; u < cols_here; ++u) edge[u] |= above[u - 1] & kDownRight;
+      for (int u = 0; u + 1 < cols_here; ++u) edge[u] |= above[u + 1] & kDownLeft;
     }
+    std::vector<int>& pixels = in_row[v];
+    pixels.resize(cols_here);
+    int k = 0;
+    for (int u = 0; u < cols_here; ++u) {
+      pixels[k] = static_cast<int>(row) + u;
+      k += edge[u] != 0;
+    }
+    pixels.resize(k);
   });
   std::vector<int> pixels;
   for (const std::vector<int>& row : in_row) pixels.insert(pixels.end(), row.begin(), row.end());
@@ -207,13 +241,14 @@ cv::Mat3f RenderAdaptive(const RayCaster& caster, const CameraIntrinsics& k,
   const ShadedSamples centre = caster.ShadeSamples(k, world_from_rgb, lights, 1.f, options);
   cv::Mat3f out(k.height, k.width);
   ParallelFor(0, k.height, [&](int v) {
+    const std::size_t row = static_cast<std::size_t>(v) * k.width;
     for (int u = 0; u < k.width; ++u) {
-      const float* r = centre[v * k.width + u].radiance;
-      out(v, u) = cv::Vec3f(r[0], r[1], r[2]);
+      out(v, u) = cv::Vec3f(centre.radiance[0][row + u], centre.radiance[1][row + u],
+                            centre.radiance[2][row + u]);
     }
   });
   if (n == 1) return out;
-  const std::vector<int> edges = EdgePixels(centre.get(), k.width, k.height);
+  const std::vector<int> edges = EdgePixels(centre, k.width, k.height);
   const int per_pixel = n * n;
   std::vector<Eigen::Vector2f> points(edges.size() * per_pixel);
   constexpr int kChunk = 1024;  // edge pixels per task
@@ -238,9 +273,8 @@ cv::Mat3f RenderAdaptive(const RayCaster& caster, const CameraIntrinsics& k,
   ParallelFor(0, chunks, [&](int c) {
     for (std::size_t e = static_cast<std::size_t>(c) * kChunk; e < chunk_end(c); ++e) {
       cv::Vec3f sum(0, 0, 0);
-      for (int j = 0; j < per_pixel; ++j) {
-        const float* r = fine[e * per_pixel + j].radiance;
-        sum += cv::Vec3f(r[0], r[1], r[2]);
+      for (std::size_t j = e * per_pixel; j < (e + 1) * per_pixel; ++j) {
+        sum += cv::Vec3f(fine.radiance[0][j], fine.radiance[1][j], fine.radiance[2][j]);
       }
       out(edges[e] / k.width, edges[e] % k.width) = sum / static_cast<float>(per_pixel);
     }
