@@ -1,7 +1,9 @@
 #include "sim/noise.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 namespace floorbench::sim {
@@ -42,6 +44,36 @@ const std::vector<float>& NormalQuantiles() {
     return t;
   }();
   return table;
+}
+
+namespace {
+
+// out[k] = table[index[k]]. The pointers are restrict parameters, the only ones GCC takes at their
+// word: a gather loop with any possible alias is not vectorised.
+void Lookup(const float* __restrict table, const std::uint16_t* __restrict index, int n,
+            float* __restrict out) {
+  for (int k = 0; k < n; ++k) out[k] = table[index[k]];
+}
+
+}  // namespace
+
+void RowNoise::Gaussians(int n, float* out) {
+  int i = 0;
+  for (; i < n && left_ > 0; ++i) out[i] = Gaussian();
+  constexpr int kChunk = 64;
+  std::uint64_t z[kChunk];
+  std::uint16_t index[4 * kChunk];
+  // A draw's four 16-bit fields, low first, are its four 16-bit words in memory.
+  static_assert(std::endian::native == std::endian::little);
+  while (n - i >= 4) {
+    const int draws = std::min(kChunk, (n - i) / 4);
+    for (int j = 0; j < draws; ++j) z[j] = SplitMix64(state_ + j * kSplitMixGamma);
+    state_ += draws * kSplitMixGamma;
+    std::memcpy(index, z, sizeof(std::uint64_t) * draws);
+    Lookup(gauss_, index, 4 * draws, out + i);
+    i += 4 * draws;
+  }
+  for (; i < n; ++i) out[i] = Gaussian();
 }
 
 }  // namespace floorbench::sim

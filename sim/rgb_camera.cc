@@ -327,6 +327,37 @@ double FrameExposure(const RgbCamera& camera, const cv::Mat3f& radiance, double*
   return exposure > 0 ? exposure : 1.0;  // nothing lit yet: no exposure can be read off
 }
 
+namespace {
+
+// Linear radiance times `scale`, clamped to [0, steps], to its table entry. Restrict parameters of
+// a function kept out of line, so that the gather vectorises (GCC ignores restrict on locals).
+[[gnu::noinline]] void EncodeRow(const float* __restrict in, int n, float scale,
+                                 const float* __restrict table, int steps,
+                                 float* __restrict level) {
+  const auto last = static_cast<float>(steps);
+  for (int i = 0; i < n; ++i) {
+    float x = in[i] * scale;
+    x = x > 0.f ? x : 0.f;  // NaN (0 * inf light) reads black
+    x = x < last ? x : last;
+    level[i] = table[static_cast<std::int32_t>(x + 0.5f)];
+  }
+}
+
+// R, G, B levels in, B, G, R bytes out, rounded to nearest even as cv::saturate_cast rounds
+// (levels stay within [-300, 600], so clamping the float first is the same).
+[[gnu::noinline]] void ToBgrBytes(const float* __restrict level, int n,
+                                  std::uint8_t* __restrict bgr) {
+  for (int i = 0; i < n; i += 3) {
+    for (int c = 0; c < 3; ++c) {
+      float x = std::nearbyint(level[i + 2 - c]);
+      x = x < 0.f ? 0.f : (x > 255.f ? 255.f : x);
+      bgr[i + c] = static_cast<std::uint8_t>(static_cast<int>(x));
+    }
+  }
+}
+
+}  // namespace
+
 cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sigma,
                     std::uint32_t seed) {
   if (!(exposure > 0) || !std::isfinite(exposure) || !(noise_sigma >= 0)) {
@@ -348,24 +379,13 @@ cv::Mat3b ExposeRgb(const cv::Mat3f& radiance, double exposure, double noise_sig
     const int n = 3 * radiance.cols;
     const float* __restrict in = radiance.ptr<float>(v);
     std::uint8_t* __restrict row = out.ptr<std::uint8_t>(v);
-    std::vector<float> level(n);
-    for (int i = 0; i < n; ++i) {
-      float x = std::clamp(in[i] * scale, 0.f, static_cast<float>(kSteps));
-      if (!(x >= 0.f)) x = 0.f;  // NaN (0 * inf light) reads black
-      level[i] = encode[static_cast<std::size_t>(x + 0.5f)];
-    }
+    std::vector<float> level(n), deviate(sigma > 0 ? n : 0);
+    EncodeRow(in, n, scale, encode.data(), kSteps, level.data());
     if (sigma > 0) {
-      for (int i = 0; i < n; ++i) level[i] += sigma * noise.Gaussian();
+      noise.Gaussians(n, deviate.data());
+      for (int i = 0; i < n; ++i) level[i] += sigma * deviate[i];
     }
-    // R, G, B in, B, G, R out; rounded as cv::saturate_cast rounds, clamped without branches.
-    const auto to_byte = [](float x) {
-      return static_cast<std::uint8_t>(std::clamp(cvRound(x), 0, 255));
-    };
-    for (int i = 0; i < n; i += 3) {
-      row[i] = to_byte(level[i + 2]);
-      row[i + 1] = to_byte(level[i + 1]);
-      row[i + 2] = to_byte(level[i]);
-    }
+    ToBgrBytes(level.data(), n, row);
   });
   return out;
 }

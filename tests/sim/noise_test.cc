@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 namespace floorbench::sim {
 namespace {
@@ -47,6 +48,23 @@ TEST(Noise, StreamsDependOnSeedAndRowAloneAndLookGaussian) {
   EXPECT_NEAR(sum / kDraws, 0.0, 0.02);
   EXPECT_NEAR(sum2 / kDraws, 1.0, 0.02);
   EXPECT_NEAR(uniform / kDraws, 0.5, 0.005);
+}
+
+TEST(Noise, GaussiansInBulkAreTheOneByOneDeviates) {
+  // Lengths around the 4-per-draw and 256-per-chunk boundaries, from a fresh stream and from one
+  // left in the middle of a draw, then one by one again after.
+  for (const int skip : {0, 1, 3, 4, 5}) {
+    for (const int n : {0, 1, 3, 4, 5, 255, 256, 257, 1023, 1920}) {
+      RowNoise bulk(11, 2), single(11, 2);
+      for (int i = 0; i < skip; ++i) ASSERT_EQ(bulk.Gaussian(), single.Gaussian());
+      std::vector<float> got(n);
+      bulk.Gaussians(n, got.data());
+      for (int i = 0; i < n; ++i)
+        ASSERT_EQ(got[i], single.Gaussian()) << skip << " " << n << " " << i;
+      for (int i = 0; i < 9; ++i) ASSERT_EQ(bulk.Gaussian(), single.Gaussian()) << skip << " " << n;
+      ASSERT_EQ(bulk.Uniform(), single.Uniform());
+    }
+  }
 }
 
 }  // namespace
