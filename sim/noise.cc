@@ -50,8 +50,8 @@ namespace {
 
 // out[k] = table[index[k]]. The pointers are restrict parameters, the only ones GCC takes at their
 // word: a gather loop with any possible alias is not vectorised.
-void Lookup(const float* __restrict table, const std::uint16_t* __restrict index, int n,
-            float* __restrict out) {
+[[gnu::noipa]] void Lookup(const float* __restrict table, const std::uint16_t* __restrict index,
+                           int n, float* __restrict out) {
   for (int k = 0; k < n; ++k) out[k] = table[index[k]];
 }
 

@@ -521,7 +521,7 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
 }
 
 void RayCaster::ShadeRun(const ShadeJob& job, const float* xs, const float* ys, int count,
-                         ShadedSamples* out, std::size_t first) const {
+                         cv::Vec3f* out) const {
   const int n = packet_width_;
   Lanes lanes;
   for (int i = 0; i < count; i += n) {
@@ -533,7 +533,9 @@ void RayCaster::ShadeRun(const ShadeJob& job, const float* xs, const float* ys, 
     } else {
       ShadePacket<4>(job, xs + i, ys + i, m, &lanes);
     }
-    CopyLanes(lanes, 0, m, out, first + i);
+    for (int j = 0; j < m; ++j) {
+      out[i + j] = cv::Vec3f(lanes.radiance[0][j], lanes.radiance[1][j], lanes.radiance[2][j]);
+    }
   }
 }
 
@@ -584,15 +586,16 @@ ShadedSamples RayCaster::ShadeSamples(const CameraIntrinsics& k,
   return out;
 }
 
-ShadedSamples RayCaster::ShadePoints(const CameraIntrinsics& k,
-                                     const Eigen::Isometry3d& world_from_camera,
-                                     const std::vector<Light>& lights,
-                                     const std::vector<Eigen::Vector2f>& points, float footprint_px,
-                                     const ShadeOptions& options) const {
+std::vector<cv::Vec3f> RayCaster::ShadePoints(const CameraIntrinsics& k,
+                                              const Eigen::Isometry3d& world_from_camera,
+                                              const std::vector<Light>& lights,
+                                              const std::vector<Eigen::Vector2f>& points,
+                                              float footprint_px,
+                                              const ShadeOptions& options) const {
   k.Check();
   options.Check();
   const ShadeJob job = MakeJob(k, world_from_camera, lights, footprint_px, options);
-  ShadedSamples out(points.size());
+  std::vector<cv::Vec3f> out(points.size());
   constexpr int kChunk = 256;  // points per task: a multiple of every packet width
   const int chunks = static_cast<int>((points.size() + kChunk - 1) / kChunk);
   ParallelFor(0, chunks, [&](int c) {
@@ -604,7 +607,7 @@ ShadedSamples RayCaster::ShadePoints(const CameraIntrinsics& k,
       ys[i] = points[first + i].y();
     }
     const FlushDenormals flush;
-    ShadeRun(job, xs, ys, m, &out, first);
+    ShadeRun(job, xs, ys, m, out.data() + first);
   });
   return out;
 }

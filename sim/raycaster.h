@@ -87,11 +87,12 @@ class RayCaster {
   // Shades the camera rays through image points (x, y), in pixels of `intrinsics` (pixel centres
   // at whole numbers), in packets of the points' order, in parallel. Each sample's texture is
   // filtered over a patch footprint_px pixels wide (mip-mapped; 0 point-samples as Shade does).
-  ShadedSamples ShadePoints(const CameraIntrinsics& intrinsics,
-                            const Eigen::Isometry3d& world_from_camera,
-                            const std::vector<Light>& lights,
-                            const std::vector<Eigen::Vector2f>& points, float footprint_px,
-                            const ShadeOptions& options = {}) const;
+  // Radiance only: what supersampling averages.
+  std::vector<cv::Vec3f> ShadePoints(const CameraIntrinsics& intrinsics,
+                                     const Eigen::Isometry3d& world_from_camera,
+                                     const std::vector<Light>& lights,
+                                     const std::vector<Eigen::Vector2f>& points, float footprint_px,
+                                     const ShadeOptions& options = {}) const;
 
   int PacketWidth() const { return packet_width_; }
   const Scene& scene() const { return scene_; }
@@ -113,9 +114,9 @@ class RayCaster {
   // as the pixels from row-major index `index` on.
   template <typename Store>
   void ShadeGrid(const ShadeJob& job, const Store& store) const;
-  // Samples xs, ys into out from index `first` on.
+  // The radiance of samples xs, ys into out[0, count).
   void ShadeRun(const ShadeJob& job, const float* xs, const float* ys, int count,
-                ShadedSamples* out, std::size_t first) const;
+                cv::Vec3f* out) const;
   template <typename Tile>
   void ForEachTile(const CameraIntrinsics& k, const Tile& tile) const;
 

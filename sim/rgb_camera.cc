@@ -182,30 +182,47 @@ inline bool SamePatch(const Columns& s, std::size_t a, std::size_t b) {
          (none | (same_plane & !(texture_scale & contrast)));
 }
 
-// bit in bits[u] for each u in [begin, end) where sample row + u and its neighbour row_b + u + du
-// are not of one patch. Kept out of line, with its own copies, so that it vectorises: inlined into
-// a lambda, its byte stores might alias what the lambda holds by reference.
-[[gnu::noinline]] void MarkSplits(const Columns s, std::size_t row, std::size_t row_b, int du,
-                                  int begin, int end, std::uint8_t bit,
-                                  std::uint8_t* __restrict bits) {
-  for (int u = begin; u < end; ++u) bits[u] |= SamePatch(s, row + u, row_b + u + du) ? 0 : bit;
+enum : std::uint8_t { kRight = 1, kDown = 2, kDownRight = 4, kDownLeft = 8 };
+
+// The split bits of pixels [begin, end) of a row: which of the right and three lower neighbours
+// (row_b, the next row) are not of one patch with it (below_too: the lower three are tested).
+// Out of line and out of GCC's interprocedural passes (noipa), so that it vectorises: inlined into
+// the row lambda or cloned for its one caller, the byte stores might alias what the lambda holds.
+[[gnu::noipa]] void MarkSplits(const Columns s, std::size_t row, std::size_t row_b, int begin,
+                               int end, bool below_too, std::uint8_t* __restrict bits) {
+  if (!below_too) {
+    for (int u = begin; u < end; ++u) bits[u] = SamePatch(s, row + u, row + u + 1) ? 0 : kRight;
+    return;
+  }
+  for (int u = begin; u < end; ++u) {
+    const std::size_t a = row + u, b = row_b + u;
+    bits[u] = (SamePatch(s, a, a + 1) ? 0 : kRight) | (SamePatch(s, a, b) ? 0 : kDown) |
+              (SamePatch(s, a, b + 1) ? 0 : kDownRight) | (SamePatch(s, a, b - 1) ? 0 : kDownLeft);
+  }
 }
 
 // Pixels whose 3 x 3 neighbourhood holds more than one patch. Each pixel tests its right and three
 // lower neighbours (bits of `split`), then takes the bits that name it: rows run in parallel, each
 // writing its own, and each neighbour is one pass over the row.
 std::vector<int> EdgePixels(const ShadedSamples& samples, int cols, int rows) {
-  enum : std::uint8_t { kRight = 1, kDown = 2, kDownRight = 4, kDownLeft = 8 };
   const Columns s(samples);
   std::vector<std::uint8_t> split(static_cast<std::size_t>(cols) * rows, 0);
   ParallelFor(0, rows, [&](int v) {
-    const std::size_t row = static_cast<std::size_t>(v) * cols, below = row + cols;
+    const std::size_t row = static_cast<std::size_t>(v) * cols;
     std::uint8_t* bits = split.data() + row;
-    MarkSplits(s, row, row, 1, 0, cols - 1, kRight, bits);
-    if (v + 1 == rows) return;
-    MarkSplits(s, row, below, 0, 0, cols, kDown, bits);
-    MarkSplits(s, row, below, 1, 0, cols - 1, kDownRight, bits);
-    MarkSplits(s, row, below, -1, 1, cols, kDownLeft, bits);
+    const bool below = v + 1 < rows;
+    // All four neighbours inside the row; the first and last pixels lack one.
+    if (cols >= 3) MarkSplits(s, row, row + cols, 1, cols - 1, below, bits);
+    const auto end_pixel = [&](int u) {
+      const std::size_t a = row + u, b = a + cols;
+      const bool right = u + 1 < cols, left = u > 0;
+      bits[u] = (right && !SamePatch(s, a, a + 1) ? kRight : 0) |
+                (below && !SamePatch(s, a, b) ? kDown : 0) |
+                (below && right && !SamePatch(s, a, b + 1) ? kDownRight : 0) |
+                (below && left && !SamePatch(s, a, b - 1) ? kDownLeft : 0);
+    };
+    end_pixel(0);
+    if (cols > 1) end_pixel(cols - 1);
   });
   std::vector<std::vector<int>> in_row(rows);  // each row's edge pixels, gathered in row order
   ParallelFor(0, rows, [&](int v) {
@@ -268,14 +285,12 @@ cv::Mat3f RenderAdaptive(const RayCaster& caster, const CameraIntrinsics& k,
       }
     }
   });
-  const ShadedSamples fine =
+  const std::vector<cv::Vec3f> fine =
       caster.ShadePoints(k, world_from_rgb, lights, points, 1.f / n, options);
   ParallelFor(0, chunks, [&](int c) {
     for (std::size_t e = static_cast<std::size_t>(c) * kChunk; e < chunk_end(c); ++e) {
       cv::Vec3f sum(0, 0, 0);
-      for (std::size_t j = e * per_pixel; j < (e + 1) * per_pixel; ++j) {
-        sum += cv::Vec3f(fine.radiance[0][j], fine.radiance[1][j], fine.radiance[2][j]);
-      }
+      for (std::size_t j = e * per_pixel; j < (e + 1) * per_pixel; ++j) sum += fine[j];
       out(edges[e] / k.width, edges[e] % k.width) = sum / static_cast<float>(per_pixel);
     }
   });
@@ -331,9 +346,8 @@ namespace {
 
 // Linear radiance times `scale`, clamped to [0, steps], to its table entry. Restrict parameters of
 // a function kept out of line, so that the gather vectorises (GCC ignores restrict on locals).
-[[gnu::noinline]] void EncodeRow(const float* __restrict in, int n, float scale,
-                                 const float* __restrict table, int steps,
-                                 float* __restrict level) {
+[[gnu::noipa]] void EncodeRow(const float* __restrict in, int n, float scale,
+                              const float* __restrict table, int steps, float* __restrict level) {
   const auto last = static_cast<float>(steps);
   for (int i = 0; i < n; ++i) {
     float x = in[i] * scale;
@@ -345,8 +359,7 @@ namespace {
 
 // R, G, B levels in, B, G, R bytes out, rounded to nearest even as cv::saturate_cast rounds
 // (levels stay within [-300, 600], so clamping the float first is the same).
-[[gnu::noinline]] void ToBgrBytes(const float* __restrict level, int n,
-                                  std::uint8_t* __restrict bgr) {
+[[gnu::noipa]] void ToBgrBytes(const float* __restrict level, int n, std::uint8_t* __restrict bgr) {
   for (int i = 0; i < n; i += 3) {
     for (int c = 0; c < 3; ++c) {
       float x = std::nearbyint(level[i + 2 - c]);
