@@ -253,6 +253,52 @@ TEST(RgbCamera, AdaptiveSupersamplingMatchesTheFullGridAtEdgesAndShadows) {
   EXPECT_LE(differ, 5) << partial;  // ... exactly as the full grid (rays grazing an edge aside)
 }
 
+TEST(RgbCamera, AdaptiveSupersamplingFindsEdgesAtImageBordersOfAnySize) {
+  // Small crops of a 640 x 480 view, centred on the corner of a box (its edges and its shadow's
+  // cross the crop): their first and last columns and rows have fewer neighbours, and must still
+  // be supersampled where an edge passes between pixel centres, as the full grid is.
+  Scene scene = GreyFloorScene(0.6f);
+  // The optical axis meets the floor 1.2 / tan 35 = 1.714 m ahead; the box's near left corner
+  // is there.
+  scene.meshes.push_back(Box({0.f, 0.f, 1.714f}, {0.5f, 0.4f, 2.3f}, Label::kObstacle));
+  const RayCaster caster(scene);
+  const Eigen::Isometry3d pose = CameraPose::FromRig(1.2, 35).WorldFromCamera();
+  Light sun;
+  sun.direction_in_world = Eigen::Vector3d(0.5, -1, 0.2).normalized();
+  sun.intensity = 100;
+  int supersampled = 0;
+  // One row or column has no neighbours across an edge along it: those sizes only render.
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {1, 5}, {5, 1}}) {
+    RgbCamera camera;
+    camera.intrinsics.width = w;
+    camera.intrinsics.height = h;
+    const cv::Mat3f radiance = RenderRadiance(caster, camera, pose, {sun});
+    EXPECT_TRUE(cv::checkRange(radiance)) << w << "x" << h;
+  }
+  for (const auto& [w, h] :
+       std::vector<std::pair<int, int>>{{2, 2}, {2, 3}, {3, 2}, {7, 5}, {16, 12}}) {
+    RgbCamera camera;
+    camera.ambient_lux = 10;
+    camera.intrinsics.width = w;
+    camera.intrinsics.height = h;
+    camera.intrinsics.cx = (w - 1) / 2.0 + 0.3;  // edges off the pixel centres
+    camera.intrinsics.cy = (h - 1) / 2.0 + 0.2;
+    const cv::Mat3f adaptive = RenderRadiance(caster, camera, pose, {sun});
+    camera.adaptive = false;
+    const cv::Mat3f full = RenderRadiance(caster, camera, pose, {sun});
+    camera.supersample = 1;
+    const cv::Mat3f single = RenderRadiance(caster, camera, pose, {sun});
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const float a = adaptive(v, u)[1], f = full(v, u)[1];
+        supersampled += std::abs(f - single(v, u)[1]) > 1e-3f;
+        EXPECT_NEAR(a, f, 1e-4f) << w << "x" << h << " at " << u << "," << v;
+      }
+    }
+  }
+  EXPECT_GT(supersampled, 10);  // edges did cross these pixels
+}
+
 TEST(RgbCamera, MipMappedTexturesAliasLessThanPointSamples) {
   // Texel-sized checks, 64 a metre: beyond a metre or two a pixel covers many, and their mean is
   // linear 0.5. Reference: 8 x 8 point samples a pixel; compared at a quarter of the resolution.
