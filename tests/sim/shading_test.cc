@@ -217,6 +217,17 @@ TEST(Shading, AlbedoFilteredOverAFootprintOfTexelsUsesTheirLevel) {
   // 25 cm: 2 texels, level 1, where the checkerboard is grey.
   EXPECT_TRUE(SurfaceAlbedo(scene, mesh, 0, 0.3f, 0.2f, &mips, 0.25f)
                   .isApprox(Eigen::Vector3f::Constant(grey), 1e-6f));
+  // The density a caster keeps per triangle: 8 texels a metre, and the same albedo given it.
+  EXPECT_FLOAT_EQ(TexelDensity(scene, mesh, 0), 8.f);
+  float texels = 0, given = 0;
+  EXPECT_EQ(SurfaceAlbedo(scene, mesh, 0, 0.3f, 0.2f, &mips, 0.25f, &texels, 8.f),
+            SurfaceAlbedo(scene, mesh, 0, 0.3f, 0.2f, &mips, 0.25f, &given));
+  EXPECT_FLOAT_EQ(texels, 2.f);
+  EXPECT_EQ(texels, given);
+  // Untextured: no density.
+  Scene plain = scene;
+  plain.materials[0].texture = -1;
+  EXPECT_EQ(TexelDensity(plain, mesh, 0), 0.f);
 }
 
 }  // namespace
