@@ -219,6 +219,30 @@ TEST(RgbCamera, SupersamplingAveragesTheFinerGrid) {
   EXPECT_NEAR(radiance(row, 320)[0], row + 0.5 - edge, 0.13);
 }
 
+// The adaptive-supersampling tests' view: a sun, and one camera rendered three ways.
+Light TestSun() {
+  Light sun;
+  sun.direction_in_world = Eigen::Vector3d(0.5, -1, 0.2).normalized();
+  sun.intensity = 100;
+  return sun;
+}
+
+struct ThreeRenders {
+  cv::Mat3f adaptive, full, single;  // adaptive n x n, n x n on every pixel, one ray a pixel
+};
+
+ThreeRenders RenderThreeWays(const RayCaster& caster, RgbCamera camera) {
+  const Eigen::Isometry3d pose = CameraPose::FromRig(1.2, 35).WorldFromCamera();
+  ThreeRenders r;
+  camera.adaptive = true;
+  r.adaptive = RenderRadiance(caster, camera, pose, {TestSun()});
+  camera.adaptive = false;
+  r.full = RenderRadiance(caster, camera, pose, {TestSun()});
+  camera.supersample = 1;
+  r.single = RenderRadiance(caster, camera, pose, {TestSun()});
+  return r;
+}
+
 TEST(RgbCamera, AdaptiveSupersamplingMatchesTheFullGridAtEdgesAndShadows) {
   // Untextured, lit by the sun: inside a surface or a shadow radiance is constant, so the one
   // centre sample equals the 2 x 2 mean; across edges the 2 x 2 samples are the full grid's.
@@ -227,18 +251,10 @@ TEST(RgbCamera, AdaptiveSupersamplingMatchesTheFullGridAtEdgesAndShadows) {
                               {-0.3f, 0.5f, 2.1f}, Label::kObstacle));
   scene.meshes.push_back(Box({0.4f, 0.f, 2.4f}, {0.8f, 0.3f, 2.8f}, Label::kObstacle));
   const RayCaster caster(scene);
-  const Eigen::Isometry3d pose = CameraPose::FromRig(1.2, 35).WorldFromCamera();
-  Light sun;
-  sun.direction_in_world = Eigen::Vector3d(0.5, -1, 0.2).normalized();
-  sun.intensity = 100;
   RgbCamera camera;
   camera.ambient_lux = 10;
   ASSERT_TRUE(camera.adaptive);  // the default
-  const cv::Mat3f adaptive = RenderRadiance(caster, camera, pose, {sun});
-  camera.adaptive = false;
-  const cv::Mat3f full = RenderRadiance(caster, camera, pose, {sun});
-  camera.supersample = 1;
-  const cv::Mat3f single = RenderRadiance(caster, camera, pose, {sun});
+  const auto [adaptive, full, single] = RenderThreeWays(caster, camera);
   const float dark = 0.6f / static_cast<float>(kPi) * 10;
   int differ = 0, partial = 0;
   for (int v = 0; v < kK.height; ++v) {
@@ -263,16 +279,13 @@ TEST(RgbCamera, AdaptiveSupersamplingFindsEdgesAtImageBordersOfAnySize) {
   scene.meshes.push_back(Box({0.f, 0.f, 1.714f}, {0.5f, 0.4f, 2.3f}, Label::kObstacle));
   const RayCaster caster(scene);
   const Eigen::Isometry3d pose = CameraPose::FromRig(1.2, 35).WorldFromCamera();
-  Light sun;
-  sun.direction_in_world = Eigen::Vector3d(0.5, -1, 0.2).normalized();
-  sun.intensity = 100;
   int supersampled = 0;
   // One row or column has no neighbours across an edge along it: those sizes only render.
   for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {1, 5}, {5, 1}}) {
     RgbCamera camera;
     camera.intrinsics.width = w;
     camera.intrinsics.height = h;
-    const cv::Mat3f radiance = RenderRadiance(caster, camera, pose, {sun});
+    const cv::Mat3f radiance = RenderRadiance(caster, camera, pose, {TestSun()});
     EXPECT_TRUE(cv::checkRange(radiance)) << w << "x" << h;
   }
   for (const auto& [w, h] :
@@ -283,11 +296,7 @@ TEST(RgbCamera, AdaptiveSupersamplingFindsEdgesAtImageBordersOfAnySize) {
     camera.intrinsics.height = h;
     camera.intrinsics.cx = (w - 1) / 2.0 + 0.3;  // edges off the pixel centres
     camera.intrinsics.cy = (h - 1) / 2.0 + 0.2;
-    const cv::Mat3f adaptive = RenderRadiance(caster, camera, pose, {sun});
-    camera.adaptive = false;
-    const cv::Mat3f full = RenderRadiance(caster, camera, pose, {sun});
-    camera.supersample = 1;
-    const cv::Mat3f single = RenderRadiance(caster, camera, pose, {sun});
+    const auto [adaptive, full, single] = RenderThreeWays(caster, camera);
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
         const float a = adaptive(v, u)[1], f = full(v, u)[1];
