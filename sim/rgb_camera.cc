@@ -203,7 +203,7 @@ enum : std::uint8_t { kRight = 1, kDown = 2, kDownRight = 4, kDownLeft = 8 };
 
 // Pixels whose 3 x 3 neighbourhood holds more than one patch. Each pixel tests its right and three
 // lower neighbours (bits of `split`), then takes the bits that name it: rows run in parallel, each
-// writing its own, and each neighbour is one pass over the row.
+// writing its own, in vector passes over the row.
 std::vector<int> EdgePixels(const ShadedSamples& samples, int cols, int rows) {
   const Columns s(samples);
   std::vector<std::uint8_t> split(static_cast<std::size_t>(cols) * rows, 0);
@@ -226,7 +226,7 @@ std::vector<int> EdgePixels(const ShadedSamples& samples, int cols, int rows) {
   });
   std::vector<std::vector<int>> in_row(rows);  // each row's edge pixels, gathered in row order
   ParallelFor(0, rows, [&](int v) {
-    const int cols_here = cols;
+    const int cols_here = cols;  // a local: byte stores could alias the captured width
     const std::size_t row = static_cast<std::size_t>(v) * cols_here;
     const std::uint8_t* bits = split.data() + row;
     std::vector<std::uint8_t> edge(bits, bits + cols_here);
@@ -357,8 +357,8 @@ namespace {
   }
 }
 
-// R, G, B levels in, B, G, R bytes out, rounded to nearest even as cv::saturate_cast rounds
-// (levels stay within [-300, 600], so clamping the float first is the same).
+// R, G, B levels in, B, G, R bytes out, rounded to nearest even as cv::saturate_cast rounds, and
+// clamped as floats, so that the loop vectorises (and levels past int's range saturate too).
 [[gnu::noipa]] void ToBgrBytes(const float* __restrict level, int n, std::uint8_t* __restrict bgr) {
   for (int i = 0; i < n; i += 3) {
     for (int c = 0; c < 3; ++c) {
