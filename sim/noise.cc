@@ -6,6 +6,8 @@
 #include <cstring>
 #include <numbers>
 
+#include "sim/vectorise.h"
+
 namespace floorbench::sim {
 
 const std::vector<float>& NormalQuantiles() {
@@ -48,10 +50,9 @@ const std::vector<float>& NormalQuantiles() {
 
 namespace {
 
-// out[k] = table[index[k]]. The pointers are restrict parameters, the only ones GCC takes at their
-// word: a gather loop with any possible alias is not vectorised.
-[[gnu::noipa]] void Lookup(const float* __restrict table, const std::uint16_t* __restrict index,
-                           int n, float* __restrict out) {
+// out[k] = table[index[k]], a gather: restrict parameters, so that it vectorises.
+FLOORBENCH_KERNEL void Lookup(const float* __restrict table, const std::uint16_t* __restrict index,
+                              int n, float* __restrict out) {
   for (int k = 0; k < n; ++k) out[k] = table[index[k]];
 }
 

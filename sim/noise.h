@@ -39,8 +39,7 @@ class RowNoise {
     return g;
   }
   // n deviates, exactly as n calls of Gaussian() give them: whole draws hashed and looked up in
-  // loops that vectorise (the stream is a counter, so draw j needs no draw before it). Out of
-  // line, where GCC vectorises them.
+  // loops that vectorise (the stream is a counter, so draw j needs no draw before it).
   void Gaussians(int n, float* out);
   double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }  // in [0, 1)
 

@@ -11,6 +11,7 @@
 #include "sim/noise.h"
 #include "sim/parallel.h"
 #include "sim/shading.h"
+#include "sim/vectorise.h"
 
 namespace floorbench::sim {
 namespace {
@@ -186,10 +187,8 @@ enum : std::uint8_t { kRight = 1, kDown = 2, kDownRight = 4, kDownLeft = 8 };
 
 // The split bits of pixels [begin, end) of a row: which of the right and three lower neighbours
 // (row_b, the next row) are not of one patch with it (below_too: the lower three are tested).
-// Out of line and out of GCC's interprocedural passes (noipa), so that it vectorises: inlined into
-// the row lambda or cloned for its one caller, the byte stores might alias what the lambda holds.
-[[gnu::noipa]] void MarkSplits(const Columns s, std::size_t row, std::size_t row_b, int begin,
-                               int end, bool below_too, std::uint8_t* __restrict bits) {
+FLOORBENCH_KERNEL void MarkSplits(const Columns s, std::size_t row, std::size_t row_b, int begin,
+                                  int end, bool below_too, std::uint8_t* __restrict bits) {
   if (!below_too) {
     for (int u = begin; u < end; ++u) bits[u] = SamePatch(s, row + u, row + u + 1) ? 0 : kRight;
     return;
@@ -344,10 +343,10 @@ double FrameExposure(const RgbCamera& camera, const cv::Mat3f& radiance, double*
 
 namespace {
 
-// Linear radiance times `scale`, clamped to [0, steps], to its table entry. Restrict parameters of
-// a function kept out of line, so that the gather vectorises (GCC ignores restrict on locals).
-[[gnu::noipa]] void EncodeRow(const float* __restrict in, int n, float scale,
-                              const float* __restrict table, int steps, float* __restrict level) {
+// Linear radiance times `scale`, clamped to [0, steps], to its table entry.
+FLOORBENCH_KERNEL void EncodeRow(const float* __restrict in, int n, float scale,
+                                 const float* __restrict table, int steps,
+                                 float* __restrict level) {
   const auto last = static_cast<float>(steps);
   for (int i = 0; i < n; ++i) {
     float x = in[i] * scale;
@@ -359,7 +358,8 @@ namespace {
 
 // R, G, B levels in, B, G, R bytes out, rounded to nearest even as cv::saturate_cast rounds, and
 // clamped as floats, so that the loop vectorises (and levels past int's range saturate too).
-[[gnu::noipa]] void ToBgrBytes(const float* __restrict level, int n, std::uint8_t* __restrict bgr) {
+FLOORBENCH_KERNEL void ToBgrBytes(const float* __restrict level, int n,
+                                  std::uint8_t* __restrict bgr) {
   for (int i = 0; i < n; i += 3) {
     for (int c = 0; c < 3; ++c) {
       float x = std::nearbyint(level[i + 2 - c]);
