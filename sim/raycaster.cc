@@ -399,11 +399,9 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
   }
   P::Intersect(valid, impl_->scene, &context, &rh);
   alignas(64) float nx[N], ny[N], nz[N], px[N], py[N], pz[N], plane[N], footprint[N];
-  int hits = 0;
   for (int i = 0; i < N; ++i) {
     const bool hit = valid[i] != 0 && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
     valid[i] = hit ? -1 : 0;
-    hits += hit;
     const float dx = rh.ray.dir_x[i], dy = rh.ray.dir_y[i], dz = rh.ray.dir_z[i];
     const float gx = rh.hit.Ng_x[i], gy = rh.hit.Ng_y[i], gz = rh.hit.Ng_z[i];
     const float g2 = gx * gx + gy * gy + gz * gz;
@@ -450,11 +448,6 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
         scene_, scene_.meshes[m], triangle, rh.hit.u[i], rh.hit.v[i], job.mips, footprint[i],
         &out->texels[i], density != nullptr && !density->empty() ? (*density)[triangle] : -1.f);
     for (int c = 0; c < 3; ++c) albedo[c][i] = a[c];
-  }
-  if (hits == 0) {
-    for (int c = 0; c < 3; ++c) std::fill_n(out->radiance[c], N, 0.f);
-    std::fill_n(out->lit, N, 0u);
-    return;
   }
   const auto ambient = static_cast<float>(job.options.ambient_lux);
   for (int c = 0; c < 3; ++c) std::fill_n(irradiance[c], N, ambient);
