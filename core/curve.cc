@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <filesystem>
@@ -26,21 +27,41 @@ struct Scaled {
 struct CurveCost {
   using Scalar = double;
   enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 4 };
+  // Per point at the last point evaluated without a Jacobian: TinySolver evaluates an accepted
+  // step twice, for its cost and then for its Jacobian, and the second pass reuses these.
+  struct Cache {
+    std::array<double, 4> q;
+    bool valid = false;
+    std::vector<double> eb, ed, r, rp;
+  };
   const Scaled* data;
   double loss_scale;
+  Cache* cache;
 
   int NumResiduals() const { return static_cast<int>(data->x.size()); }
 
   bool operator()(const double* q, double* residuals, double* jacobian) const {
     const int n = NumResiduals();
     const double c2 = loss_scale * loss_scale;
+    const bool cached =
+        jacobian != nullptr && cache->valid && std::equal(q, q + 4, cache->q.begin());
+    if (!cached) {
+      cache->eb.resize(n), cache->ed.resize(n), cache->r.resize(n), cache->rp.resize(n);
+      for (int i = 0; i < n; ++i) {
+        const double x = data->x[i];
+        const double eb = std::exp(q[1] * x), ed = std::exp(q[3] * x);
+        const double r = q[0] * eb + q[2] * ed - data->y[i];
+        cache->eb[i] = eb, cache->ed[i] = ed, cache->r[i] = r;
+        cache->rp[i] = loss_scale > 0 ? std::sqrt(data->w[i] * c2 * std::log1p(r * r / c2)) : 0;
+      }
+      std::copy(q, q + 4, cache->q.begin());
+      cache->valid = jacobian == nullptr;
+    }
     for (int i = 0; i < n; ++i) {
-      const double x = data->x[i], w = data->w[i];
-      const double eb = std::exp(q[1] * x), ed = std::exp(q[3] * x);
-      const double r = q[0] * eb + q[2] * ed - data->y[i];
+      const double w = data->w[i], x = data->x[i];
+      const double eb = cache->eb[i], ed = cache->ed[i], r = cache->r[i], rp = cache->rp[i];
       double dres_dr = std::sqrt(w);
       if (loss_scale > 0) {
-        const double rp = std::sqrt(w * c2 * std::log1p(r * r / c2));
         residuals[i] = r >= 0 ? rp : -rp;
         if (rp > 1e-150) dres_dr = w * std::abs(r) / (rp * (1 + r * r / c2));
       } else {
@@ -213,7 +234,8 @@ CurveFitSummary FitDoubleExponential(const std::vector<double>& rows,
   solver.options.function_tolerance = 1e-8;
   solver.options.parameter_tolerance = 1e-8;
   solver.options.gradient_tolerance = 1e-12;
-  const CurveCost cost{&data, options.loss_scale_m};
+  CurveCost::Cache cache;
+  const CurveCost cost{&data, options.loss_scale_m, &cache};
 
   double best_rms = 1e300;
   Residuals best_residuals;

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "core/depth_io.h"
+#include "core/vectorise.h"
 
 namespace floorbench {
 namespace {
@@ -15,18 +17,20 @@ std::vector<float> CurveByRow(const DoubleExponential& curve, int rows) {
   return out;
 }
 
-// Row maximum and valid count in eight independent lanes, a form the compiler vectorises.
-float RowMaxAndCount(const float* __restrict z, int n, int* valid) {
-  constexpr int kLanes = 8;
-  float m[kLanes] = {};
-  int count[kLanes] = {};
+// Row maximum and valid count in sixteen lanes, one vector register (GCC/Clang vector extensions:
+// GCC 12 leaves the plain lane loop scalar, a compare and a setcc a pixel).
+float RowMaxAndCount(const float* z, int n, int* valid) {
+  using Floats = float __attribute__((vector_size(64)));
+  using Ints = int __attribute__((vector_size(64)));
+  constexpr int kLanes = 16;
+  Floats m = {};
+  Ints count = {};
   int c = 0;
   for (; c + kLanes <= n; c += kLanes) {
-    for (int k = 0; k < kLanes; ++k) {
-      const float v = z[c + k];
-      m[k] = v > m[k] ? v : m[k];
-      count[k] += v > 0.f;
-    }
+    Floats v;
+    std::memcpy(&v, z + c, sizeof(v));
+    m = v > m ? v : m;
+    count -= v > 0.f;  // true is -1
   }
   float best = 0.f;
   int total = 0;
@@ -40,6 +44,21 @@ float RowMaxAndCount(const float* __restrict z, int n, int* valid) {
   }
   *valid = total;
   return best;
+}
+
+// Depth at pixels t = t_first + 4 i, i < count, of rotated row vr: (cx + c t + s vr, cy - s t +
+// c vr), rounded and kept inside the image. A kernel of its own, so that it vectorises.
+FLOORBENCH_KERNEL void RotatedRowSamples(const float* __restrict depth, std::size_t stride,
+                                         int cols, int rows, double cx, double cy, double s,
+                                         double c, double vr, int t_first, int count,
+                                         float* __restrict out) {
+  for (int i = 0; i < count; ++i) {
+    const int t = t_first + 4 * i;
+    const int u = static_cast<int>(cx + c * t + s * vr + 0.5);
+    const int v = static_cast<int>(cy - s * t + c * vr + 0.5);
+    const std::ptrdiff_t row = v < rows - 1 ? v : rows - 1, col = u < cols - 1 ? u : cols - 1;
+    out[i] = depth[row * static_cast<std::ptrdiff_t>(stride) + col];
+  }
 }
 
 std::vector<float> MedianFilter(const std::vector<float>& in, int window) {
@@ -184,13 +203,20 @@ void RefitOnGround(const DepthImage& depth, const CameraIntrinsics& k, double ro
     double t0, t1;
     if (!RotatedRowSpan(vr, s, c, k.cx, k.cy, depth.cols, depth.rows, &t0, &t1)) continue;
     // Every 4th pixel: 160 samples put the median within a tenth of the noise of the row's.
-    for (int t = static_cast<int>(std::ceil(t0)); t <= t1; t += 4) {
-      const int u = static_cast<int>(k.cx + c * t + s * vr + 0.5);
-      const int v = static_cast<int>(k.cy - s * t + c * vr + 0.5);
-      const float z = depth(std::min(v, depth.rows - 1), std::min(u, depth.cols - 1));
-      if (z >= lo && z <= hi) values.push_back(z);
+    const int t_first = static_cast<int>(std::ceil(t0));
+    const int t_last = static_cast<int>(std::floor(t1));
+    const int count = t_last >= t_first ? (t_last - t_first) / 4 + 1 : 0;
+    values.resize(count);
+    RotatedRowSamples(depth.ptr<float>(0), depth.step1(), depth.cols, depth.rows, k.cx, k.cy, s, c,
+                      vr, t_first, count, values.data());
+    int kept = 0;  // the window's values, compacted without branches
+    for (int i = 0; i < count; ++i) {
+      const float z = values[i];
+      values[kept] = z;
+      kept += (z >= lo) & (z <= hi);
     }
-    if (static_cast<int>(values.size()) < options.min_valid_per_row) continue;
+    values.resize(kept);
+    if (kept < options.min_valid_per_row) continue;
     // The median, not the mean: box bases and wall feet inside the window must not pull it.
     std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
     rows.push_back(row);

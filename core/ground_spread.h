@@ -51,25 +51,28 @@ inline double InitialSpreadGate(double z_m, const ThresholdOptions& options, dou
 
 // Samples every options.sample_stride_px-th pixel of `depth` against the model: ground_depth(u, v)
 // returns the model's ground depth at pixel (u, v) (<= 0 where the model has none, e.g. above the
-// horizon).
+// horizon), and is called at every sampled pixel, valid depth or not.
 template <typename GroundDepth>
 GroundSpread EstimateGroundSpread(const DepthImage& depth, const GroundDepth& ground_depth,
                                   const ThresholdOptions& options, double focal_px) {
-  std::vector<GroundResidual> samples;
   const int stride = options.sample_stride_px;
-  samples.reserve(static_cast<std::size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
+  std::vector<GroundResidual> samples(static_cast<std::size_t>((depth.rows + stride - 1) / stride) *
+                                      ((depth.cols + stride - 1) / stride));
+  // Branch-free: every sampled pixel is written, and kept by advancing n (most of a frame's pixels
+  // pass or fail in runs too short for the branch predictor).
+  std::size_t n = 0;
   for (int v = stride / 2; v < depth.rows; v += stride) {
     const float* z = depth.ptr<float>(v);
     for (int u = stride / 2; u < depth.cols; u += stride) {
-      if (!(z[u] > 0.f)) continue;
       const double zg = ground_depth(u, v);
-      if (!(zg > 0)) continue;
       const double r = z[u] - zg;
-      if (std::abs(r) <= InitialSpreadGate(zg, options, focal_px)) {
-        samples.push_back({static_cast<float>(zg), static_cast<float>(r)});
-      }
+      const bool keep =
+          (z[u] > 0.f) & (zg > 0) & (std::abs(r) <= InitialSpreadGate(zg, options, focal_px));
+      samples[n] = {static_cast<float>(zg), static_cast<float>(r)};
+      n += keep;
     }
   }
+  samples.resize(n);
   return FitGroundSpread(std::move(samples), options, focal_px);
 }
 

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <numbers>
 
-#include "sim/vectorise.h"
+#include "core/vectorise.h"
 
 namespace floorbench::sim {
 

@@ -11,7 +11,7 @@
 #include "sim/noise.h"
 #include "sim/parallel.h"
 #include "sim/shading.h"
-#include "sim/vectorise.h"
+#include "core/vectorise.h"
 
 namespace floorbench::sim {
 namespace {
