@@ -62,15 +62,32 @@ double RobustScale(float* r, int size, double floor) {
   return sigma;
 }
 
-// Robust scale per depth bin of the samples, counting-sorted into one array. Ground depths kMaxBins
-// bins or more away (a plane's far end near the horizon) are left out.
+// One bin's samples, contiguous: their |residual| and ground depth.
+SpreadBin ScoreBin(float* abs_r, const float* z, int count, double quantization) {
+  double lanes[4] = {};  // four sums: one would be a chain of dependent adds
+  int k = 0;
+  for (; k + 4 <= count; k += 4) {
+    for (int l = 0; l < 4; ++l) lanes[l] += z[k + l];
+  }
+  double z_sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+  for (; k < count; ++k) z_sum += z[k];
+  SpreadBin bin;
+  bin.count = count;
+  bin.z_m = z_sum / count;
+  bin.sigma_m = RobustScale(abs_r, count, quantization * bin.z_m * bin.z_m / kSqrt12);
+  return bin;
+}
+
+// Robust scale per depth bin of the samples, each bin's in sample order. Bins below kDenseBins
+// (1 km at 0.25 m) are counting-sorted into one array; the few samples beyond, a plane's far end
+// near the horizon, are sorted by bin after them, so that no pass runs over empty bins. Ground
+// depths kMaxBins bins or more away are left out.
 std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
                                  const ThresholdOptions& options, double quantization, int* kept) {
-  constexpr std::uint32_t kMaxBins = 1 << 16, kNone = ~0u;
+  constexpr std::uint32_t kMaxBins = 1 << 16, kDenseBins = 4096, kNone = ~0u;
   const std::size_t n = samples.size();
   std::vector<std::uint32_t> bin_of(n);
   // Bins first, in a loop of their own without branches (vectorised), then counted.
-  std::uint32_t top = 0;  // one past the highest bin
   const double bin_m = options.bin_m;
   for (std::size_t i = 0; i < n; ++i) {
     const double q = samples[i].z_ground_m / bin_m;
@@ -78,38 +95,49 @@ std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
     const std::uint32_t bin = static_cast<std::uint32_t>(in ? q : 0.0);
     bin_of[i] = in ? bin : kNone;
   }
-  for (std::size_t i = 0; i < n; ++i) top = std::max(top, bin_of[i] + 1);  // kNone + 1 is 0
-  std::vector<int> start(top > 0 ? top + 1 : 0, 0);
+  std::uint32_t top = 0;  // one past the highest dense bin
+  std::vector<std::uint32_t> far;
   for (std::size_t i = 0; i < n; ++i) {
-    if (bin_of[i] != kNone) ++start[bin_of[i] + 1];
+    const std::uint32_t b = bin_of[i];
+    if (b < kDenseBins) {
+      top = std::max(top, b + 1);
+    } else if (b != kNone) {
+      far.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  std::stable_sort(far.begin(), far.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return bin_of[a] < bin_of[b]; });
+  std::vector<int> start(top + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bin_of[i] < kDenseBins) ++start[bin_of[i] + 1];
   }
   for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
-  *kept = start.empty() ? 0 : start.back();
+  const int dense = start.back();
+  *kept = dense + static_cast<int>(far.size());
   std::vector<float> abs_r(*kept), z(*kept);
   std::vector<int> next(start);
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (bin_of[i] == kNone) continue;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bin_of[i] >= kDenseBins) continue;
     const int k = next[bin_of[i]]++;
     abs_r[k] = std::abs(samples[i].residual_m);
     z[k] = samples[i].z_ground_m;
   }
+  for (std::size_t j = 0; j < far.size(); ++j) {
+    abs_r[dense + j] = std::abs(samples[far[j]].residual_m);
+    z[dense + j] = samples[far[j]].z_ground_m;
+  }
   std::vector<SpreadBin> bins;
-  for (std::size_t b = 0; b + 1 < start.size(); ++b) {
-    const int first = start[b], count = start[b + 1] - start[b];
-    if (count < options.min_bin_samples) continue;
-    double lanes[4] = {};  // four sums: one would be a chain of dependent adds
-    int k = first;
-    for (; k + 4 <= first + count; k += 4) {
-      for (int l = 0; l < 4; ++l) lanes[l] += z[k + l];
+  const auto add = [&](int first, int count) {
+    if (count >= options.min_bin_samples) {
+      bins.push_back(ScoreBin(abs_r.data() + first, z.data() + first, count, quantization));
     }
-    double z_sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-    for (; k < first + count; ++k) z_sum += z[k];
-    SpreadBin bin;
-    bin.count = count;
-    bin.z_m = z_sum / count;
-    bin.sigma_m =
-        RobustScale(abs_r.data() + first, count, quantization * bin.z_m * bin.z_m / kSqrt12);
-    bins.push_back(bin);
+  };
+  for (std::size_t b = 0; b + 1 < start.size(); ++b) add(start[b], start[b + 1] - start[b]);
+  for (std::size_t j = 0; j < far.size();) {
+    std::size_t e = j + 1;
+    while (e < far.size() && bin_of[far[e]] == bin_of[far[j]]) ++e;
+    add(dense + static_cast<int>(j), static_cast<int>(e - j));
+    j = e;
   }
   return bins;
 }
