@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 
@@ -122,6 +123,64 @@ std::vector<double> CoarseScores(const BinGrid& grid, const std::vector<double>&
   return scores;
 }
 
+// Each rotated row's maximum depth and valid count: pixel (u, v) is in rotated row
+// cy + c (v - cy) + s (u - cx) - offset, rounded. Sixteen pixels at a time: a chunk spans 1 + 16
+// |s| rotated rows, each of which takes the chunk's lanes in it into a 16-lane accumulator of its
+// own, so there is no branch a pixel and no horizontal reduction until the end. Max and count are
+// exact in any order.
+void RotatedEnvelope(const DepthImage& depth, const CameraIntrinsics& k, int offset, double c,
+                     double s, std::vector<float>* value, std::vector<int>* valid) {
+  using Floats = float __attribute__((vector_size(64)));
+  using Ints = int __attribute__((vector_size(64)));
+  using Doubles = double __attribute__((vector_size(64)));
+  using Ints8 = int __attribute__((vector_size(32)));
+  constexpr int kLanes = 16;
+  const int rows = static_cast<int>(value->size()), cols = depth.cols;
+  std::vector<Floats> max(rows, Floats{});
+  std::vector<Ints> count(rows, Ints{});
+  const Doubles lane = {0, 1, 2, 3, 4, 5, 6, 7};
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* z = depth.ptr<float>(v);
+    const double row_base = k.cy + c * (v - k.cy) - s * k.cx - offset + 0.5;
+    int u = 0;
+    for (; u + kLanes <= cols; u += kLanes) {
+      Floats chunk;
+      std::memcpy(&chunk, z + u, sizeof(chunk));
+      const Ints ok = chunk > 0.f;  // -1 where valid
+      const Floats masked = ok ? chunk : 0.f;
+      const Doubles lo = row_base + s * (lane + u), hi = row_base + s * (lane + (u + 8));
+      const Ints8 i_lo = __builtin_convertvector(lo, Ints8);
+      const Ints8 i_hi = __builtin_convertvector(hi, Ints8);
+      Ints index;
+      std::memcpy(&index, &i_lo, sizeof(i_lo));
+      std::memcpy(reinterpret_cast<char*>(&index) + sizeof(i_lo), &i_hi, sizeof(i_hi));
+      const int first = std::min(index[0], index[kLanes - 1]);
+      const int last = std::max(index[0], index[kLanes - 1]);
+      for (int k = first; k <= last; ++k) {
+        const Ints in = index == k;
+        max[k] = in ? (masked > max[k] ? masked : max[k]) : max[k];
+        count[k] -= in & ok;
+      }
+    }
+    for (; u < cols; ++u) {
+      const int k = static_cast<int>(row_base + s * u);
+      const float value_u = z[u] > 0.f ? z[u] : 0.f;
+      max[k][0] = value_u > max[k][0] ? value_u : max[k][0];
+      count[k][0] += z[u] > 0.f;
+    }
+  }
+  for (int k = 0; k < rows; ++k) {
+    float m = 0.f;
+    int n = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      m = max[k][l] > m ? max[k][l] : m;
+      n += count[k][l];
+    }
+    (*value)[k] = m;
+    (*valid)[k] = n;
+  }
+}
+
 }  // namespace
 
 void RollCompensatedOptions::Check() const {
@@ -223,33 +282,7 @@ CurveDetectionResult DetectRollCompensated(const DepthImage& depth,
   envelope.value.assign(rows, 0.f);
   std::vector<int> valid(rows, 0);
   const int cols = depth.cols;
-  for (int v = 0; v < depth.rows; ++v) {
-    const float* z = depth.ptr<float>(v);
-    const double base =
-        intrinsics.cy + c * (v - intrinsics.cy) - s * intrinsics.cx - envelope.row_offset + 0.5;
-    // Along an image row the rotated row changes every 1/|sin| pixels: runs are reduced in
-    // registers and stored once, not read back and written per pixel.
-    int current = -1, run = 0;
-    float run_max = 0.f;
-    auto flush = [&] {
-      if (current < 0) return;
-      envelope.value[current] = std::max(envelope.value[current], run_max);
-      valid[current] += run;
-    };
-    for (int u = 0; u < cols; ++u) {
-      if (!(z[u] > 0.f)) continue;
-      const int i = static_cast<int>(base + s * u);
-      if (i != current) {
-        flush();
-        current = i;
-        run = 0;
-        run_max = 0.f;
-      }
-      run_max = std::max(run_max, z[u]);
-      ++run;
-    }
-    flush();
-  }
+  RotatedEnvelope(depth, intrinsics, envelope.row_offset, c, s, &envelope.value, &valid);
   if (std::all_of(valid.begin(), valid.end(), [](int n) { return n == 0; })) {
     MarkFailed(depth, Status::kNoValidDepth, "the frame has no valid depth", &result);
     result.roll_deg = 0;
