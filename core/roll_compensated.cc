@@ -6,6 +6,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/vectorise.h"
+
 namespace floorbench {
 namespace {
 
@@ -70,6 +72,23 @@ double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
   return score;
 }
 
+// The (band, bin) cell each point votes into at one angle: band = s x + c y + offset, truncated.
+FLOORBENCH_KERNEL void VoteCells(const float* __restrict x, const float* __restrict y,
+                                 const std::uint32_t* __restrict bin, int n, float s, float c,
+                                 float offset, int bins, std::uint32_t* __restrict cell) {
+  for (int i = 0; i < n; ++i) {
+    const int band = static_cast<int>(s * x[i] + c * y[i] + offset);
+    cell[i] = static_cast<std::uint32_t>(band) * static_cast<std::uint32_t>(bins) + bin[i];
+  }
+}
+
+// The largest count of a band's histogram (a kernel, so that the reduction vectorises).
+FLOORBENCH_KERNEL int RowPeak(const std::uint16_t* __restrict row, int n) {
+  std::uint16_t peak = 0;
+  for (int i = 0; i < n; ++i) peak = row[i] > peak ? row[i] : peak;
+  return peak;
+}
+
 // Scores every angle at once from a sparse point set: each point votes into the (rotated band,
 // depth bin) cell it falls in, bands `stride` pixels tall. Cheaper than sampling rotated rows, and
 // good enough to pick the best angle of the set; the refinement then samples 1-px rows.
@@ -103,21 +122,22 @@ std::vector<double> CoarseScores(const BinGrid& grid, const std::vector<double>&
       grid.decimation + 1;
   const int bands = static_cast<int>(2 * half / stride_px) + 2;
   std::vector<std::uint16_t> table(static_cast<size_t>(bands) * bins);
+  std::vector<float> xs(points.size()), ys(points.size());
+  std::vector<std::uint32_t> cell(points.size()), bin_of(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    xs[i] = points[i].x, ys[i] = points[i].y, bin_of[i] = points[i].bin;
+  }
+  const int n = static_cast<int>(points.size());
   std::vector<double> scores;
   for (double theta : angles_rad) {
     std::fill(table.begin(), table.end(), 0);
     const float s = static_cast<float>(std::sin(theta) / stride_px);
     const float c = static_cast<float>(std::cos(theta) / stride_px);
     const float offset = static_cast<float>(half / stride_px);
-    for (const Point& p : points) {
-      const int band = static_cast<int>(s * p.x + c * p.y + offset);
-      ++table[static_cast<size_t>(band) * bins + p.bin];
-    }
+    VoteCells(xs.data(), ys.data(), bin_of.data(), n, s, c, offset, bins, cell.data());
+    for (int i = 0; i < n; ++i) ++table[cell[i]];
     double score = 0;
-    for (int b = 0; b < bands; ++b) {
-      const std::uint16_t* row = &table[static_cast<size_t>(b) * bins];
-      score += *std::max_element(row, row + bins);
-    }
+    for (int b = 0; b < bands; ++b) score += RowPeak(&table[static_cast<size_t>(b) * bins], bins);
     scores.push_back(score);
   }
   return scores;
