@@ -21,35 +21,69 @@ struct BinGrid {
   int decimation = 1;
 };
 
+// One rotated row's samples: `count` pixels from (u, v), half a pixel added so truncation rounds,
+// in steps of (du, dv).
+struct RowWalk {
+  int count = 0, first = 0;  // first: where its bins start in the gathered array
+  float u = 0, v = 0;
+};
+
+// The bins along two rows, walked in one loop: each walk is a chain of dependent float adds, which
+// alone would bound the loop by their latency.
+void GatherRowPair(const std::uint16_t* data, int cols, int last_row, float du, float dv,
+                   const RowWalk& a, const RowWalk& b, std::uint16_t* out) {
+  const auto at = [&](float u, float v) {
+    const int row = std::min(static_cast<int>(v), last_row);
+    return data[row * cols + std::min(static_cast<int>(u), cols - 1)];
+  };
+  float ua = a.u, va = a.v, ub = b.u, vb = b.v;
+  const int both = std::min(a.count, b.count);
+  int i = 0;
+  for (; i < both; ++i, ua += du, va += dv, ub += du, vb += dv) {
+    out[a.first + i] = at(ua, va);
+    out[b.first + i] = at(ub, vb);
+  }
+  for (int j = i; j < a.count; ++j, ua += du, va += dv) out[a.first + j] = at(ua, va);
+  for (int j = i; j < b.count; ++j, ub += du, vb += dv) out[b.first + j] = at(ub, vb);
+}
+
 // counts: kNoBin + 1 zeros, left zero.
 double ScoreAngle(const BinGrid& grid, double theta, int stride_px,
                   std::vector<std::uint16_t>& counts) {
-  std::vector<std::uint16_t> row_bins;
   const cv::Mat_<std::uint16_t>& bins = grid.bins;
   const int stride = std::max(1, stride_px / grid.decimation);
   const double s = std::sin(theta), c = std::cos(theta);
   const double half = FarthestCornerDistance(grid.cx, grid.cy, bins.cols, bins.rows) + 1;
-  const int cols = bins.cols, last_row = bins.rows - 1;
-  const std::uint16_t* data = bins.ptr<std::uint16_t>(0);
-  double score = 0;
+  const float du = static_cast<float>(c * stride), dv = static_cast<float>(-s * stride);
+  std::vector<RowWalk> walks;
+  int total = 0;
   for (double vr = -half; vr <= half; vr += stride) {
     // Rotated row vr: pixel offsets (x, y) = (c t + s vr, -s t + c vr) for t along the row.
     double t0, t1;
     if (!RotatedRowSpan(vr, s, c, grid.cx, grid.cy, bins.cols, bins.rows, &t0, &t1)) continue;
     const double t_start = std::ceil(t0 / stride) * stride;
     if (t_start > t1) continue;
-    const int samples = static_cast<int>(std::floor((t1 - t_start) / stride)) + 1;
+    RowWalk walk;
+    walk.count = static_cast<int>(std::floor((t1 - t_start) / stride)) + 1;
+    walk.first = total;
     // Offsets by half a pixel so truncation rounds; the clip keeps every sample inside.
-    float u = static_cast<float>(c * t_start + s * vr + grid.cx + 0.5);
-    float v = static_cast<float>(-s * t_start + c * vr + grid.cy + 0.5);
-    const float du = static_cast<float>(c * stride), dv = static_cast<float>(-s * stride);
-    // The row's bins first, in a loop of its own (no calls, so u and v stay in registers), ...
-    row_bins.resize(samples);
-    std::uint16_t* const gathered = row_bins.data();
-    for (int i = 0; i < samples; ++i, u += du, v += dv) {
-      const int row = std::min(static_cast<int>(v), last_row);
-      gathered[i] = data[row * cols + std::min(static_cast<int>(u), cols - 1)];
-    }
+    walk.u = static_cast<float>(c * t_start + s * vr + grid.cx + 0.5);
+    walk.v = static_cast<float>(-s * t_start + c * vr + grid.cy + 0.5);
+    walks.push_back(walk);
+    total += walk.count;
+  }
+  // Every row's bins first, two rows a loop (no calls, so u and v stay in registers), ...
+  std::vector<std::uint16_t> gathered_bins(total);
+  std::uint16_t* const gathered_all = gathered_bins.data();
+  const std::uint16_t* data = bins.ptr<std::uint16_t>(0);
+  for (std::size_t r = 0; r < walks.size(); r += 2) {
+    const RowWalk& b = r + 1 < walks.size() ? walks[r + 1] : RowWalk{};
+    GatherRowPair(data, bins.cols, bins.rows - 1, du, dv, walks[r], b, gathered_all);
+  }
+  double score = 0;
+  for (const RowWalk& walk : walks) {
+    const int samples = walk.count;
+    const std::uint16_t* const gathered = gathered_all + walk.first;
     // ... then counted without branches (bins change every sample or two on noisy depth, which
     // a branch mispredicts): every sample's bin incremented, the row's quarters interleaved so
     // that a run of one bin is not one chain of increments through memory; then every sample's
