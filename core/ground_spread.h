@@ -58,16 +58,17 @@ GroundSpread EstimateGroundSpread(const DepthImage& depth, const GroundDepth& gr
   const int stride = options.sample_stride_px;
   std::vector<GroundResidual> samples(static_cast<std::size_t>((depth.rows + stride - 1) / stride) *
                                       ((depth.cols + stride - 1) / stride));
-  // Branch-free: every sampled pixel is written, and kept by advancing n (most of a frame's pixels
-  // pass or fail in runs too short for the branch predictor).
+  // Where the model has ground (one run a row) is a branch; validity and the gate are not: each
+  // such pixel is written, and kept by advancing n (noisy depth passes or fails in runs too short
+  // for the branch predictor).
   std::size_t n = 0;
   for (int v = stride / 2; v < depth.rows; v += stride) {
     const float* z = depth.ptr<float>(v);
     for (int u = stride / 2; u < depth.cols; u += stride) {
       const double zg = ground_depth(u, v);
+      if (!(zg > 0)) continue;
       const double r = z[u] - zg;
-      const bool keep =
-          (z[u] > 0.f) & (zg > 0) & (std::abs(r) <= InitialSpreadGate(zg, options, focal_px));
+      const bool keep = (z[u] > 0.f) & (std::abs(r) <= InitialSpreadGate(zg, options, focal_px));
       samples[n] = {static_cast<float>(zg), static_cast<float>(r)};
       n += keep;
     }

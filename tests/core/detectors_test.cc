@@ -237,6 +237,28 @@ TEST(AllMethods, ObstaclesAndDropOffsAreLabelledAndInvalidStaysInvalid) {
   }
 }
 
+// Columns of no depth change nothing: A2 on a rolled frame 636 px wide (the per-row scans take
+// pixels 16 at a time and then a tail of 12), and on the same frame with 4 invalid columns added,
+// gives the same curve and labels. Rolled, each row's farthest pixel is at its right end.
+TEST(PitchCompensated, InvalidColumnsChangeNothingWhateverTheWidth) {
+  const AnalyticFrame frame = RenderAnalytic(FloorOnly(), Pose(kRigs[1], -10), kK);
+  const DepthImage narrow = frame.depth.colRange(0, 636).clone();
+  DepthImage padded(narrow.rows, 640, 0.f);
+  narrow.copyTo(padded.colRange(0, 636));
+  for (int v = 200; v < narrow.rows; v += 40) {
+    ASSERT_GT(narrow(v, 635), narrow(v, 600)) << "row " << v << ": the farthest pixel is not right";
+  }
+  const CurveDetectionResult a = DetectPitchCompensated(narrow, kK);
+  const CurveDetectionResult b = DetectPitchCompensated(padded, kK);
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_TRUE(b.ok()) << b.message;
+  EXPECT_EQ(a.curve.a, b.curve.a);
+  EXPECT_EQ(a.curve.b, b.curve.b);
+  EXPECT_EQ(a.curve.c, b.curve.c);
+  EXPECT_EQ(a.curve.d, b.curve.d);
+  EXPECT_EQ(cv::countNonZero(a.labels != b.labels.colRange(0, 636)), 0);
+}
+
 TEST(AllMethods, AllInvalidFrameGivesStatusNotGround) {
   const DepthImage empty(kK.height, kK.width, 0.f);
   const DoubleExponential reference{1, -0.001, 1, -0.002};

@@ -132,6 +132,35 @@ TEST(GroundSpread, ExactDepthGivesTheQuantizationFloor) {
   }
 }
 
+// A plane's far end near the horizon gives ground depths of kilometres. Bins there are kept when
+// they have enough samples, after the near ones and in depth order whatever the sample order, each
+// with its own samples' mean depth; depths 16384 m (2^16 bins) and beyond are left out.
+TEST(GroundSpread, FarBinsAreKeptInDepthOrderAndBeyondTheLastBinDropped) {
+  const CameraIntrinsics k = KinectV1DepthIntrinsics();
+  std::vector<GroundResidual> samples;
+  const auto add = [&](double z, int n) {
+    for (int i = 0; i < n; ++i) {
+      samples.push_back({static_cast<float>(z + 0.001 * (i % 5)), 0.01f * ((i % 7) - 3)});
+    }
+  };
+  add(3000.0, 40);  // a far bin before a nearer one in sample order
+  add(1.5, 50);
+  add(1500.0, 35);
+  add(20000.0, 60);  // beyond the last bin
+  add(5000.0, 10);   // too few samples
+  add(2.5, 45);
+  const GroundSpread spread = FitGroundSpread(samples, AutoBand(), k.fy);
+  ASSERT_TRUE(spread.fitted);
+  ASSERT_EQ(spread.bins.size(), 4u);
+  const double z[] = {1.502, 2.502, 1500.002, 3000.002};
+  const int count[] = {50, 45, 35, 40};
+  for (int b = 0; b < 4; ++b) {
+    EXPECT_NEAR(spread.bins[b].z_m, z[b], 1e-3) << "bin " << b;
+    EXPECT_EQ(spread.bins[b].count, count[b]) << "bin " << b;
+  }
+  EXPECT_EQ(spread.samples, 50 + 45 + 35 + 40 + 10);  // what the bins hold, small ones included
+}
+
 TEST(GroundSpread, WithoutSamplesTheBandIsTheSensorAwareOne) {
   const CameraIntrinsics k = KinectV1DepthIntrinsics();
   ThresholdOptions t = AutoBand();
