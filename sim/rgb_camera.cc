@@ -7,11 +7,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/types.h"
+#include "core/vectorise.h"
 #include "sim/json_fields.h"
 #include "sim/noise.h"
 #include "sim/parallel.h"
 #include "sim/shading.h"
-#include "core/vectorise.h"
 
 namespace floorbench::sim {
 namespace {
