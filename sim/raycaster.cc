@@ -513,19 +513,24 @@ void RayCaster::ShadePacket(const ShadeJob& job, const float* xs, const float* y
   }
 }
 
+void RayCaster::ShadeLanes(const ShadeJob& job, const float* xs, const float* ys, int count,
+                           Lanes* out) const {
+  if (packet_width_ == 16) {
+    ShadePacket<16>(job, xs, ys, count, out);
+  } else if (packet_width_ == 8) {
+    ShadePacket<8>(job, xs, ys, count, out);
+  } else {
+    ShadePacket<4>(job, xs, ys, count, out);
+  }
+}
+
 void RayCaster::ShadeRun(const ShadeJob& job, const float* xs, const float* ys, int count,
                          cv::Vec3f* out) const {
   const int n = packet_width_;
   Lanes lanes;
   for (int i = 0; i < count; i += n) {
     const int m = std::min(n, count - i);
-    if (n == 16) {
-      ShadePacket<16>(job, xs + i, ys + i, m, &lanes);
-    } else if (n == 8) {
-      ShadePacket<8>(job, xs + i, ys + i, m, &lanes);
-    } else {
-      ShadePacket<4>(job, xs + i, ys + i, m, &lanes);
-    }
+    ShadeLanes(job, xs + i, ys + i, m, &lanes);
     for (int j = 0; j < m; ++j) {
       out[i + j] = cv::Vec3f(lanes.radiance[0][j], lanes.radiance[1][j], lanes.radiance[2][j]);
     }
@@ -550,13 +555,7 @@ void RayCaster::ShadeGrid(const ShadeJob& job, const Store& store) const {
             ys[m] = static_cast<float>(v);
           }
         }
-        if (packet_width_ == 16) {
-          ShadePacket<16>(job, xs, ys, m, &lanes);
-        } else if (packet_width_ == 8) {
-          ShadePacket<8>(job, xs, ys, m, &lanes);
-        } else {
-          ShadePacket<4>(job, xs, ys, m, &lanes);
-        }
+        ShadeLanes(job, xs, ys, m, &lanes);
         for (int r = 0; r < down; ++r) {
           store(lanes, r * across, across, static_cast<std::size_t>(by + r) * job.k.width + bx);
         }

@@ -110,6 +110,9 @@ class RayCaster {
   template <int N>
   void ShadePacket(const ShadeJob& job, const float* xs, const float* ys, int count,
                    Lanes* out) const;
+  // One packet of this caster's width (count <= PacketWidth()).
+  void ShadeLanes(const ShadeJob& job, const float* xs, const float* ys, int count,
+                  Lanes* out) const;
   // Every pixel's sample: store(lanes, lane, n, index) takes lanes [lane, lane + n) of a packet
   // as the pixels from row-major index `index` on.
   template <typename Store>
