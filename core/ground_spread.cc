@@ -8,6 +8,8 @@
 #include <cstring>
 #include <limits>
 
+#include "core/vectorise.h"
+
 namespace floorbench {
 namespace {
 
@@ -81,7 +83,9 @@ SpreadBin ScoreBin(float* abs_r, const float* z, int count, double quantization)
 // Robust scale per depth bin of the samples, each bin's in sample order. Bins below kDenseBins
 // (1 km at 0.25 m) are counting-sorted into one array; the few samples beyond, a plane's far end
 // near the horizon, are sorted by bin after them, so that no pass runs over empty bins. Ground
-// depths kMaxBins bins or more away are left out.
+// depths kMaxBins bins or more away are left out. Neighbouring samples mostly share a bin (a row of
+// a curve detector's all do), so the sort counts and moves runs of one bin: a count per sample
+// would be a chain of increments through one memory cell.
 std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
                                  const ThresholdOptions& options, double quantization, int* kept) {
   constexpr std::uint32_t kMaxBins = 1 << 16, kDenseBins = 4096, kNone = ~0u;
@@ -95,32 +99,44 @@ std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
     const std::uint32_t bin = static_cast<std::uint32_t>(in ? q : 0.0);
     bin_of[i] = in ? bin : kNone;
   }
+  struct Run {
+    std::uint32_t bin, first, count;
+  };
+  std::vector<Run> runs;
+  for (std::size_t i = 0; i < n;) {
+    std::size_t e = i + 1;
+    while (e < n && bin_of[e] == bin_of[i]) ++e;
+    runs.push_back({bin_of[i], static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(e - i)});
+    i = e;
+  }
   std::uint32_t top = 0;  // one past the highest dense bin
   std::vector<std::uint32_t> far;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t b = bin_of[i];
-    if (b < kDenseBins) {
-      top = std::max(top, b + 1);
-    } else if (b != kNone) {
-      far.push_back(static_cast<std::uint32_t>(i));
+  for (const Run& run : runs) {
+    if (run.bin < kDenseBins) {
+      top = std::max(top, run.bin + 1);
+    } else if (run.bin != kNone) {
+      for (std::uint32_t i = run.first; i < run.first + run.count; ++i) far.push_back(i);
     }
   }
   std::stable_sort(far.begin(), far.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return bin_of[a] < bin_of[b]; });
   std::vector<int> start(top + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (bin_of[i] < kDenseBins) ++start[bin_of[i] + 1];
+  for (const Run& run : runs) {
+    if (run.bin < kDenseBins) start[run.bin + 1] += static_cast<int>(run.count);
   }
   for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
   const int dense = start.back();
   *kept = dense + static_cast<int>(far.size());
   std::vector<float> abs_r(*kept), z(*kept);
   std::vector<int> next(start);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (bin_of[i] >= kDenseBins) continue;
-    const int k = next[bin_of[i]]++;
-    abs_r[k] = std::abs(samples[i].residual_m);
-    z[k] = samples[i].z_ground_m;
+  for (const Run& run : runs) {
+    if (run.bin >= kDenseBins) continue;
+    const int k = next[run.bin];
+    next[run.bin] += static_cast<int>(run.count);
+    for (std::uint32_t t = 0; t < run.count; ++t) {
+      abs_r[k + t] = std::abs(samples[run.first + t].residual_m);
+      z[k + t] = samples[run.first + t].z_ground_m;
+    }
   }
   for (std::size_t j = 0; j < far.size(); ++j) {
     abs_r[dense + j] = std::abs(samples[far[j]].residual_m);
@@ -174,7 +190,40 @@ std::array<double, 3> FitCoefficients(const std::vector<SpreadBin>& bins) {
   return best;
 }
 
+// One row's samples against one ground depth zg and its gate, kept as EstimateGroundSpread keeps
+// them: each written, and kept by advancing the count.
+FLOORBENCH_KERNEL int SampleRow(const float* __restrict z, int first, int cols, int stride,
+                                double zg, double gate, GroundResidual* __restrict out) {
+  const float zg_f = static_cast<float>(zg);
+  int n = 0;
+  for (int u = first; u < cols; u += stride) {
+    const double r = z[u] - zg;
+    const bool keep = (z[u] > 0.f) & (std::abs(r) <= gate);
+    out[n] = {zg_f, static_cast<float>(r)};
+    n += keep;
+  }
+  return n;
+}
+
 }  // namespace
+
+GroundSpread EstimateGroundSpreadByRow(const DepthImage& depth,
+                                       const std::vector<float>& ground_by_row, int first_row,
+                                       int last_row, const ThresholdOptions& options,
+                                       double focal_px) {
+  const int stride = options.sample_stride_px;
+  std::vector<GroundResidual> samples(static_cast<std::size_t>((depth.rows + stride - 1) / stride) *
+                                      ((depth.cols + stride - 1) / stride));
+  std::size_t n = 0;
+  for (int v = stride / 2; v < depth.rows; v += stride) {
+    const double zg = v >= first_row && v <= last_row ? ground_by_row[v] : 0.f;
+    if (!(zg > 0)) continue;
+    n += SampleRow(depth.ptr<float>(v), stride / 2, depth.cols, stride, zg,
+                   InitialSpreadGate(zg, options, focal_px), samples.data() + n);
+  }
+  samples.resize(n);
+  return FitGroundSpread(std::move(samples), options, focal_px);
+}
 
 double GroundSpread::FormSigma(double z_m) const {
   const double z2 = z_m * z_m;

@@ -77,4 +77,12 @@ GroundSpread EstimateGroundSpread(const DepthImage& depth, const GroundDepth& gr
   return FitGroundSpread(std::move(samples), options, focal_px);
 }
 
+// EstimateGroundSpread for a model whose ground depth depends on the row alone (the curve
+// detectors'): ground_by_row[v] on rows first_row..last_row, none elsewhere. The same samples in
+// the same order, with each row's gate computed once rather than at every pixel.
+GroundSpread EstimateGroundSpreadByRow(const DepthImage& depth,
+                                       const std::vector<float>& ground_by_row, int first_row,
+                                       int last_row, const ThresholdOptions& options,
+                                       double focal_px);
+
 }  // namespace floorbench

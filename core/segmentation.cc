@@ -81,9 +81,8 @@ void ClassifyByRow(const DepthImage& depth, const std::vector<float>& ground_by_
     return;
   }
   if (threshold.SelfCalibrated()) {
-    *spread = EstimateGroundSpread(
-        depth, [&](int, int v) { return v >= first_row && v <= last_row ? ground_by_row[v] : 0.f; },
-        threshold, focal_px);
+    *spread =
+        EstimateGroundSpreadByRow(depth, ground_by_row, first_row, last_row, threshold, focal_px);
   }
   const BandForm form = threshold.Form(focal_px, spread);
   std::vector<float> lo(depth.rows), hi(depth.rows);

@@ -161,6 +161,40 @@ TEST(GroundSpread, FarBinsAreKeptInDepthOrderAndBeyondTheLastBinDropped) {
   EXPECT_EQ(spread.samples, 50 + 45 + 35 + 40 + 10);  // what the bins hold, small ones included
 }
 
+// The row-wise sampler against the general one on a noisy rolled frame (each row's depths vary
+// across it), with a ground model on part of the rows: the same fit, bit for bit.
+TEST(GroundSpread, ByRowSamplingIsTheGeneralSamplingOfARowModel) {
+  const CameraIntrinsics k = KinectV1DepthIntrinsics();
+  DepthImage noisy = RenderAnalytic(test::FloorOnly(), {0.6, 25, 8}, k).depth;
+  AddKinectNoise({}, k, &noisy);
+  const AnalyticFrame level = RenderAnalytic(test::FloorOnly(), {0.6, 25, 0}, k);
+  std::vector<float> ground_by_row(k.height);
+  for (int v = 0; v < k.height; ++v) ground_by_row[v] = level.depth(v, k.width / 2);
+  for (const auto& [first, last] : {std::pair{0, k.height - 1}, std::pair{200, 401}}) {
+    for (int stride : {4, 3}) {
+      ThresholdOptions band = AutoBand();
+      band.sample_stride_px = stride;
+      const GroundSpread by_row =
+          EstimateGroundSpreadByRow(noisy, ground_by_row, first, last, band, k.fy);
+      const GroundSpread general = EstimateGroundSpread(
+          noisy, [&](int, int v) { return v >= first && v <= last ? ground_by_row[v] : 0.f; }, band,
+          k.fy);
+      ASSERT_TRUE(general.fitted);
+      ASSERT_GT(general.samples, 1000);
+      EXPECT_EQ(by_row.samples, general.samples);
+      EXPECT_EQ(by_row.s0_m, general.s0_m);
+      EXPECT_EQ(by_row.s1, general.s1);
+      EXPECT_EQ(by_row.s2_per_m, general.s2_per_m);
+      ASSERT_EQ(by_row.bins.size(), general.bins.size());
+      for (std::size_t b = 0; b < general.bins.size(); ++b) {
+        EXPECT_EQ(by_row.bins[b].z_m, general.bins[b].z_m);
+        EXPECT_EQ(by_row.bins[b].sigma_m, general.bins[b].sigma_m);
+        EXPECT_EQ(by_row.bins[b].count, general.bins[b].count);
+      }
+    }
+  }
+}
+
 TEST(GroundSpread, WithoutSamplesTheBandIsTheSensorAwareOne) {
   const CameraIntrinsics k = KinectV1DepthIntrinsics();
   ThresholdOptions t = AutoBand();
