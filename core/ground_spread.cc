@@ -80,6 +80,29 @@ SpreadBin ScoreBin(float* abs_r, const float* z, int count, double quantization)
   return bin;
 }
 
+// One past the last of the run of bins[i]'s value that starts at i; 16 at a time while it lasts.
+FLOORBENCH_KERNEL std::size_t RunEnd(const std::uint32_t* __restrict bins, std::size_t i,
+                                     std::size_t n) {
+  const std::uint32_t b = bins[i];
+  std::size_t e = i + 1;
+  for (; e + 16 <= n; e += 16) {
+    std::uint32_t differ = 0;
+    for (int k = 0; k < 16; ++k) differ |= bins[e + k] ^ b;
+    if (differ != 0) break;
+  }
+  while (e < n && bins[e] == b) ++e;
+  return e;
+}
+
+// A run of samples into the per-bin arrays: |residual| and ground depth.
+FLOORBENCH_KERNEL void SplitSamples(const GroundResidual* __restrict samples, std::uint32_t count,
+                                    float* __restrict abs_r, float* __restrict z) {
+  for (std::uint32_t t = 0; t < count; ++t) {
+    abs_r[t] = std::abs(samples[t].residual_m);
+    z[t] = samples[t].z_ground_m;
+  }
+}
+
 // Robust scale per depth bin of the samples, each bin's in sample order. Bins below kDenseBins
 // (1 km at 0.25 m) are counting-sorted into one array; the few samples beyond, a plane's far end
 // near the horizon, are sorted by bin after them, so that no pass runs over empty bins. Ground
@@ -104,8 +127,7 @@ std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
   };
   std::vector<Run> runs;
   for (std::size_t i = 0; i < n;) {
-    std::size_t e = i + 1;
-    while (e < n && bin_of[e] == bin_of[i]) ++e;
+    const std::size_t e = RunEnd(bin_of.data(), i, n);
     runs.push_back({bin_of[i], static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(e - i)});
     i = e;
   }
@@ -133,10 +155,7 @@ std::vector<SpreadBin> BinSpread(const std::vector<GroundResidual>& samples,
     if (run.bin >= kDenseBins) continue;
     const int k = next[run.bin];
     next[run.bin] += static_cast<int>(run.count);
-    for (std::uint32_t t = 0; t < run.count; ++t) {
-      abs_r[k + t] = std::abs(samples[run.first + t].residual_m);
-      z[k + t] = samples[run.first + t].z_ground_m;
-    }
+    SplitSamples(samples.data() + run.first, run.count, abs_r.data() + k, z.data() + k);
   }
   for (std::size_t j = 0; j < far.size(); ++j) {
     abs_r[dense + j] = std::abs(samples[far[j]].residual_m);
@@ -191,12 +210,29 @@ std::array<double, 3> FitCoefficients(const std::vector<SpreadBin>& bins) {
 }
 
 // One row's samples against one ground depth zg and its gate, kept as EstimateGroundSpread keeps
-// them: each written, and kept by advancing the count.
+// them: each written, and kept by advancing the count. Eight at a time in vector registers (GCC/
+// Clang vector extensions), so that only the stores and the count stay scalar.
 FLOORBENCH_KERNEL int SampleRow(const float* __restrict z, int first, int cols, int stride,
                                 double zg, double gate, GroundResidual* __restrict out) {
+  using Floats = float __attribute__((vector_size(32)));
+  using Doubles = double __attribute__((vector_size(64)));
+  using Masks = std::int64_t __attribute__((vector_size(64)));
+  constexpr int kLanes = 8;
   const float zg_f = static_cast<float>(zg);
-  int n = 0;
-  for (int u = first; u < cols; u += stride) {
+  int n = 0, u = first;
+  for (; u + (kLanes - 1) * stride < cols; u += kLanes * stride) {
+    Floats zs;
+    for (int l = 0; l < kLanes; ++l) zs[l] = z[u + l * stride];
+    const Doubles r = __builtin_convertvector(zs, Doubles) - zg;
+    const Masks near = (r <= gate) & (r >= -gate);  // |r| <= gate; false for NaN
+    const Masks keep = near & __builtin_convertvector(zs > 0.f, Masks);
+    const Floats r_f = __builtin_convertvector(r, Floats);
+    for (int l = 0; l < kLanes; ++l) {
+      out[n] = {zg_f, r_f[l]};
+      n += static_cast<int>(keep[l] & 1);
+    }
+  }
+  for (; u < cols; u += stride) {
     const double r = z[u] - zg;
     const bool keep = (z[u] > 0.f) & (std::abs(r) <= gate);
     out[n] = {zg_f, static_cast<float>(r)};
