@@ -243,6 +243,16 @@ FLOORBENCH_KERNEL int SampleRow(const float* __restrict z, int first, int cols, 
 
 }  // namespace
 
+int CompactSamples(const GroundResidual* samples, const std::uint8_t* keep, int count,
+                   GroundResidual* out) {
+  int n = 0;
+  for (int i = 0; i < count; ++i) {
+    out[n] = samples[i];
+    n += keep[i];
+  }
+  return n;
+}
+
 GroundSpread EstimateGroundSpreadByRow(const DepthImage& depth,
                                        const std::vector<float>& ground_by_row, int first_row,
                                        int last_row, const ThresholdOptions& options,

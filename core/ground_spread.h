@@ -2,6 +2,7 @@
 // what a self-calibrating band (threshold.mode "auto") is set from.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/threshold.h"
@@ -49,6 +50,10 @@ inline double InitialSpreadGate(double z_m, const ThresholdOptions& options, dou
   return 0.03 + 0.05 * z_m + 6 * options.sensor.QuantizationStep(z_m, focal_px);
 }
 
+// Appends the samples[i] with keep[i] != 0 to out; returns how many.
+int CompactSamples(const GroundResidual* samples, const std::uint8_t* keep, int count,
+                   GroundResidual* out);
+
 // Samples every options.sample_stride_px-th pixel of `depth` against the model: ground_depth(u, v)
 // returns the model's ground depth at pixel (u, v) (<= 0 where the model has none, e.g. above the
 // horizon), and is called at every sampled pixel, valid depth or not.
@@ -56,22 +61,26 @@ template <typename GroundDepth>
 GroundSpread EstimateGroundSpread(const DepthImage& depth, const GroundDepth& ground_depth,
                                   const ThresholdOptions& options, double focal_px) {
   const int stride = options.sample_stride_px;
+  const int per_row = (depth.cols + stride - 1) / stride;
   std::vector<GroundResidual> samples(static_cast<std::size_t>((depth.rows + stride - 1) / stride) *
-                                      ((depth.cols + stride - 1) / stride));
-  // Where the model has ground (one run a row) is a branch; validity and the gate are not: each
-  // such pixel is written, and kept by advancing n (noisy depth passes or fails in runs too short
-  // for the branch predictor).
+                                      per_row);
+  // A row is gated first and compacted after: compacting as it goes would make each sample's
+  // store wait for the previous one's gate, two divisions deep.
+  std::vector<GroundResidual> row(per_row);
+  std::vector<std::uint8_t> keep(per_row);
   std::size_t n = 0;
   for (int v = stride / 2; v < depth.rows; v += stride) {
     const float* z = depth.ptr<float>(v);
-    for (int u = stride / 2; u < depth.cols; u += stride) {
+    int m = 0;
+    for (int u = stride / 2; u < depth.cols; u += stride, ++m) {
       const double zg = ground_depth(u, v);
-      if (!(zg > 0)) continue;
+      keep[m] = 0;
+      if (!(zg > 0)) continue;  // where the model has ground is one run a row
       const double r = z[u] - zg;
-      const bool keep = (z[u] > 0.f) & (std::abs(r) <= InitialSpreadGate(zg, options, focal_px));
-      samples[n] = {static_cast<float>(zg), static_cast<float>(r)};
-      n += keep;
+      keep[m] = (z[u] > 0.f) & (std::abs(r) <= InitialSpreadGate(zg, options, focal_px));
+      row[m] = {static_cast<float>(zg), static_cast<float>(r)};
     }
+    n += CompactSamples(row.data(), keep.data(), m, samples.data() + n);
   }
   samples.resize(n);
   return FitGroundSpread(std::move(samples), options, focal_px);
