@@ -209,9 +209,10 @@ std::array<double, 3> FitCoefficients(const std::vector<SpreadBin>& bins) {
   return best;
 }
 
-// One row's samples against one ground depth zg and its gate, kept as EstimateGroundSpread keeps
-// them: each written, and kept by advancing the count. Eight at a time in vector registers (GCC/
-// Clang vector extensions), so that only the stores and the count stay scalar.
+// One row's samples against one ground depth zg and its gate: each written, and kept by advancing
+// the count (the gate is one number here, so no store waits on a division). Eight at a time in
+// vector registers (GCC/Clang vector extensions), so that only the stores and the count stay
+// scalar.
 FLOORBENCH_KERNEL int SampleRow(const float* __restrict z, int first, int cols, int stride,
                                 double zg, double gate, GroundResidual* __restrict out) {
   using Floats = float __attribute__((vector_size(32)));
