@@ -170,7 +170,8 @@ TEST(GroundSpread, ByRowSamplingIsTheGeneralSamplingOfARowModel) {
   const AnalyticFrame level = RenderAnalytic(test::FloorOnly(), {0.6, 25, 0}, k);
   std::vector<float> ground_by_row(k.height);
   for (int v = 0; v < k.height; ++v) ground_by_row[v] = level.depth(v, k.width / 2);
-  for (const auto& [first, last] : {std::pair{0, k.height - 1}, std::pair{200, 401}}) {
+  for (const std::pair<int, int>& rows : {std::pair{0, k.height - 1}, std::pair{200, 401}}) {
+    const int first = rows.first, last = rows.second;  // Clang 14 lambdas capture no bindings
     for (int stride : {4, 3}) {
       ThresholdOptions band = AutoBand();
       band.sample_stride_px = stride;
