@@ -22,8 +22,8 @@ cv::Mat DecodeJpeg(const std::string& path, bool colour, std::string* problem);
 cv::Mat DecodeExr(const std::string& path, std::string* problem);
 
 // Encoders of the types image_io.h's ImageWriteProblem accepts; false and the library's reason
-// on failure. PNG at zlib `level` (negative: OpenCV's default, the fastest level with the Sub
-// filter and run-length strategy); EXR with ZIP compression.
+// on failure. PNG through libpng at zlib `level`, or negative, the fastest: the Sub filter (as
+// OpenCV's default) and libdeflate's level 1; EXR with ZIP compression.
 bool EncodePng(const cv::Mat& image, int level, std::vector<std::uint8_t>* bytes,
                std::string* problem);
 bool EncodeJpeg(const cv::Mat& image, int quality, std::vector<std::uint8_t>* bytes,

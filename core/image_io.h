@@ -49,8 +49,9 @@ std::optional<std::string> ImageWriteProblem(const cv::Mat& image, const std::st
 // written; std::invalid_argument when ImageWriteProblem has a reason (a programmer's error).
 bool WriteImageFile(const cv::Mat& image, const std::string& path);
 
-// IMAGE as PNG bytes at zlib LEVEL (0-9; negative, the default: the fastest, with the Sub filter,
-// as OpenCV writes). std::invalid_argument for a type PNG cannot hold.
+// IMAGE as PNG bytes at zlib LEVEL (0-9, libpng's adaptive filters; negative, the default: the
+// fastest, the Sub filter and libdeflate's level 1, what frames are written with).
+// std::invalid_argument for a type PNG cannot hold.
 std::vector<std::uint8_t> EncodePng(const cv::Mat& image, int level = -1);
 
 }  // namespace floorbench

@@ -1,15 +1,20 @@
-// PNG through libpng. libpng reports errors by longjmp: the functions that call it keep no C++
-// object with a destructor in their own frame, and write only through pointers they are given.
+// PNG through libpng, and the fast writer through libdeflate. libpng reports errors by longjmp:
+// the functions that call it keep no C++ object with a destructor in their own frame, and write
+// only through pointers they are given.
+#include <libdeflate.h>
 #include <png.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <new>
 
 #include "core/image_codecs.h"
 #include "core/image_io.h"
+#include "core/vectorise.h"
 
 namespace floorbench::codecs {
 namespace {
@@ -92,13 +97,8 @@ bool EncodeInto(const cv::Mat& image, int level, std::vector<std::uint8_t>* byte
     return false;
   }
   png_set_write_fn(png, bytes, Append, Flush);
-  if (level >= 0) {
-    png_set_compression_level(png, level);
-  } else {
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    png_set_compression_level(png, Z_BEST_SPEED);
-  }
-  png_set_compression_strategy(png, level >= 0 ? Z_DEFAULT_STRATEGY : Z_RLE);  // as OpenCV
+  png_set_compression_level(png, level);
+  png_set_compression_strategy(png, Z_DEFAULT_STRATEGY);  // as OpenCV at a level it is given
   const int channels = image.channels();
   const int type = channels == 1   ? PNG_COLOR_TYPE_GRAY
                    : channels == 3 ? PNG_COLOR_TYPE_RGB
@@ -112,6 +112,101 @@ bool EncodeInto(const cv::Mat& image, int level, std::vector<std::uint8_t>* byte
   for (int y = 0; y < image.rows; ++y) png_write_row(png, image.ptr(y));
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+// One row in PNG's byte order (RGB, big-endian samples) behind its Sub filter byte: each byte
+// less the one a pixel before it.
+FLOORBENCH_KERNEL void SubFilterRow(const std::uint8_t* __restrict raw, int row_bytes,
+                                    int pixel_bytes, std::uint8_t* __restrict out) {
+  out[0] = 1;  // filter type Sub
+  for (int i = 0; i < pixel_bytes; ++i) out[1 + i] = raw[i];
+  for (int i = pixel_bytes; i < row_bytes; ++i)
+    out[1 + i] = static_cast<std::uint8_t>(raw[i] - raw[i - pixel_bytes]);
+}
+
+// Row Y of IMAGE in PNG's order: 16-bit samples big-endian, BGR(A) as RGB(A).
+void PngOrderRow(const cv::Mat& image, int y, std::uint8_t* __restrict raw) {
+  const std::uint8_t* __restrict p = image.ptr(y);
+  const int channels = image.channels(), bytes = image.depth() == CV_16U ? 2 : 1;
+  const int samples = image.cols * channels;
+  if (channels == 1 && bytes == 1) {
+    std::memcpy(raw, p, static_cast<std::size_t>(samples));
+  } else if (channels == 1) {
+    for (int s = 0; s < samples; ++s) raw[2 * s] = p[2 * s + 1], raw[2 * s + 1] = p[2 * s];
+  } else if (channels == 3 && bytes == 1) {
+    for (int s = 0; s < samples; s += 3)
+      raw[s] = p[s + 2], raw[s + 1] = p[s + 1], raw[s + 2] = p[s];
+  } else {
+    for (int s = 0; s < samples; s += channels) {
+      for (int c = 0; c < channels; ++c) {
+        const int from = c == 0 ? 2 : c == 2 ? 0 : c;  // B and R trade places
+        for (int b = 0; b < bytes; ++b)
+          raw[(s + c) * bytes + b] = p[(s + from) * bytes + bytes - 1 - b];
+      }
+    }
+  }
+}
+
+void PutBigEndian(std::uint32_t value, std::uint8_t* out) {
+  for (int i = 0; i < 4; ++i) out[i] = static_cast<std::uint8_t>(value >> (24 - 8 * i));
+}
+
+void AppendChunk(const char* type, const std::uint8_t* data, std::size_t size,
+                 std::vector<std::uint8_t>* bytes) {
+  std::uint8_t head[8];
+  PutBigEndian(static_cast<std::uint32_t>(size), head);
+  std::memcpy(head + 4, type, 4);
+  bytes->insert(bytes->end(), head, head + 8);
+  bytes->insert(bytes->end(), data, data + size);
+  std::uint32_t crc = static_cast<std::uint32_t>(libdeflate_crc32(0, head + 4, 4));
+  // A null buffer restarts the CRC (as zlib's crc32 does), so an empty chunk skips the call.
+  if (size > 0) crc = static_cast<std::uint32_t>(libdeflate_crc32(crc, data, size));
+  std::uint8_t tail[4];
+  PutBigEndian(crc, tail);
+  bytes->insert(bytes->end(), tail, tail + 4);
+}
+
+// The fastest writer: rows behind the Sub filter, as OpenCV writes them, compressed by libdeflate
+// at its level 1, which is twice as fast as zlib's on depth and colour frames.
+bool EncodeFast(const cv::Mat& image, std::vector<std::uint8_t>* bytes, char* message) {
+  const int channels = image.channels();
+  const int sample_bytes = image.depth() == CV_16U ? 2 : 1;
+  const int pixel_bytes = channels * sample_bytes, row_bytes = image.cols * pixel_bytes;
+  const std::size_t filtered_size = static_cast<std::size_t>(image.rows) * (row_bytes + 1);
+  std::vector<std::uint8_t> filtered(filtered_size), raw(static_cast<std::size_t>(row_bytes));
+  for (int y = 0; y < image.rows; ++y) {
+    PngOrderRow(image, y, raw.data());
+    SubFilterRow(raw.data(), row_bytes, pixel_bytes, &filtered[y * (row_bytes + 1ull)]);
+  }
+  const std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> compressor(
+      libdeflate_alloc_compressor(1), libdeflate_free_compressor);
+  if (!compressor) {
+    std::snprintf(message, kMessageSize, "out of memory");
+    return false;
+  }
+  std::vector<std::uint8_t> stream(libdeflate_zlib_compress_bound(compressor.get(), filtered_size));
+  const std::size_t stream_size = libdeflate_zlib_compress(
+      compressor.get(), filtered.data(), filtered_size, stream.data(), stream.size());
+  if (stream_size == 0) {
+    std::snprintf(message, kMessageSize, "libdeflate could not compress the image");
+    return false;
+  }
+  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  bytes->reserve(stream_size + 64);
+  bytes->assign(kSignature, kSignature + 8);
+  std::uint8_t header[13];
+  PutBigEndian(static_cast<std::uint32_t>(image.cols), header);
+  PutBigEndian(static_cast<std::uint32_t>(image.rows), header + 4);
+  header[8] = static_cast<std::uint8_t>(8 * sample_bytes);
+  header[9] = channels == 1 ? 0 : channels == 3 ? 2 : 6;  // grey, RGB, RGBA
+  header[10] = header[11] = header[12] = 0;               // deflate, adaptive filters, no interlace
+  AppendChunk("IHDR", header, sizeof header, bytes);
+  // A chunk holds less than 2^31 bytes; the zlib stream may continue over several.
+  constexpr std::size_t kMaxChunk = std::size_t{1} << 30;
+  for (std::size_t at = 0; at < stream_size; at += kMaxChunk)
+    AppendChunk("IDAT", stream.data() + at, std::min(kMaxChunk, stream_size - at), bytes);
+  AppendChunk("IEND", nullptr, 0, bytes);
   return true;
 }
 
@@ -136,7 +231,8 @@ bool EncodePng(const cv::Mat& image, int level, std::vector<std::uint8_t>* bytes
                std::string* problem) {
   bytes->clear();
   char message[kMessageSize] = "";
-  if (EncodeInto(image, level, bytes, message)) return true;
+  if (level < 0 ? EncodeFast(image, bytes, message) : EncodeInto(image, level, bytes, message))
+    return true;
   *problem = message;
   return false;
 }

@@ -9,7 +9,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
   libembree-dev libtinygltf-dev libstb-dev libtbb-dev
-  libpng-dev libjpeg-dev libopenexr-dev  # core's image codecs (core/image_codecs.h)
+  libpng-dev libdeflate-dev libjpeg-dev libopenexr-dev  # core's image codecs (core/image_codecs.h)
   libopenni2-dev libfreenect-dev libsqlite3-dev
   python3-matplotlib
   clang libclang-rt-14-dev  # tools/sanitize.sh (CI too): libFuzzer, ASan, UBSan (TSan is GCC's)

@@ -74,7 +74,11 @@ TEST_F(ImageIoTest, OurFilesAndOpenCvsAreTheSameImages) {
     EXPECT_EQ(MaxDifference(cv::imread(Path("ours.png"), cv::IMREAD_UNCHANGED), image), 0);
     ASSERT_TRUE(cv::imwrite(Path("theirs.png"), image));
     EXPECT_EQ(MaxDifference(ReadImage(Path("theirs.png")), image), 0);
-    EXPECT_EQ(Bytes("ours.png"), Bytes("theirs.png"));  // OpenCV's defaults: level 1, Sub, RLE
+    // At a zlib level both are libpng with the same settings: the same bytes.
+    const std::vector<std::uint8_t> ours = EncodePng(image, 9);
+    std::vector<std::uint8_t> theirs;
+    ASSERT_TRUE(cv::imencode(".png", image, theirs, {cv::IMWRITE_PNG_COMPRESSION, 9}));
+    EXPECT_EQ(ours, theirs);
   }
   for (const int type : {CV_32FC1, CV_32FC3}) {
     const cv::Mat image = Pattern(37, 53, type);
@@ -102,6 +106,31 @@ TEST_F(ImageIoTest, OurFilesAndOpenCvsAreTheSameImages) {
   std::vector<cv::Mat> bgr;
   cv::split(ReadColourImage(Path("deep.png")), bgr);
   for (const cv::Mat& channel : bgr) EXPECT_EQ(MaxDifference(channel, high), 0);
+}
+
+// The fast writer (libdeflate) read by OpenCV's decoder, an independent libpng: every type, sizes
+// down to one pixel, a frame-sized noisy image, a view into a larger one (rows not contiguous),
+// and runs long enough that the stream must be far smaller than the pixels.
+TEST(FastPngWriter, OpenCvDecodesEveryTypeAndSizeToTheSamePixels) {
+  for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1, CV_16UC3, CV_16UC4}) {
+    for (const cv::Size size :
+         {cv::Size(1, 1), cv::Size(1, 7), cv::Size(9, 1), cv::Size(640, 480)}) {
+      SCOPED_TRACE(testing::Message() << type << " " << size);
+      const cv::Mat image = Pattern(size.height, size.width, type);
+      const std::vector<std::uint8_t> bytes = EncodePng(image);
+      const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+      EXPECT_EQ(MaxDifference(decoded, image), 0);
+    }
+  }
+  const cv::Mat3w wide = Pattern(30, 50, CV_16UC3);
+  const cv::Mat view = wide(cv::Rect(3, 4, 20, 11));
+  EXPECT_EQ(MaxDifference(cv::imdecode(EncodePng(view), cv::IMREAD_UNCHANGED), view), 0);
+  cv::Mat1w ramp(480, 640);
+  for (int v = 0; v < ramp.rows; ++v)
+    for (int u = 0; u < ramp.cols; ++u) ramp(v, u) = static_cast<std::uint16_t>(1000 + v);
+  const std::vector<std::uint8_t> small = EncodePng(ramp);
+  EXPECT_EQ(MaxDifference(cv::imdecode(small, cv::IMREAD_UNCHANGED), ramp), 0);
+  EXPECT_LT(small.size(), ramp.total() * 2 / 50);  // the Sub filter makes each row one run
 }
 
 TEST_F(ImageIoTest, WritingATypeTheFormatCannotHoldIsAnInputErrorAndWritesNothing) {
