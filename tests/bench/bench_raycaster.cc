@@ -1,5 +1,6 @@
 // Depth + labels + projector shadows, and RGB (textured Lambert, two lights, hard shadows), at
-// 640x480 on a ~100k-triangle room, all cores (TBB).
+// 640x480 on a ~100k-triangle room, all cores (TBB); and what writing such a frame costs, on one
+// core (a dataset writes each frame's files on a thread of its own).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -7,8 +8,11 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/depth_io.h"
+#include "core/image_io.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_camera.h"
+#include "sim/sensor_model.h"
 #include "sim/shading.h"
 #include "tests/bench/bench_common.h"
 #include "tests/testing/meshes.h"
@@ -139,6 +143,34 @@ void BM_ExposeRgb(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ExposeRgb)->Apply(bench::Configure)->UseRealTime();
+
+// A frame's files as `dataset make` encodes them: the sensed depth (16-bit PNG), the colour frame
+// (8-bit BGR PNG, sensor noise included) and the labels (8-bit PNG), each at the fast PNG level.
+void BM_EncodeFramePngs(benchmark::State& state) {
+  const Scene scene = Room();
+  const RayCaster caster(scene);
+  const CameraIntrinsics k = KinectV1DepthIntrinsics();
+  const Eigen::Isometry3d pose = BenchPose().WorldFromCamera();
+  CastOptions options;
+  options.projector_offset_m = 0.075;
+  const CastResult exact = caster.Cast(k, pose, options);
+  const DepthSensorModel sensor;
+  const cv::Mat1w counts = DepthToCounts(ApplySensorModel(exact, sensor, k, 1));
+  const RgbCamera camera;
+  const cv::Mat3b rgb = ExposeRgb(RenderRadiance(caster, camera, pose, {}), 1.0, 2.0, 1);
+  const int which = static_cast<int>(state.range(0));
+  const cv::Mat& image = which == 0   ? static_cast<const cv::Mat&>(counts)
+                         : which == 1 ? static_cast<const cv::Mat&>(rgb)
+                                      : static_cast<const cv::Mat&>(exact.labels);
+  std::size_t bytes = 0;
+  for (auto _ : state) bytes = EncodePng(image).size();
+  state.SetLabel(which == 0 ? "depth" : which == 1 ? "rgb" : "labels");
+  state.counters["bytes"] = static_cast<double>(bytes);
+  state.counters["raw_bytes/s"] =
+      benchmark::Counter(static_cast<double>(image.total() * image.elemSize()),
+                         benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_EncodeFramePngs)->Arg(0)->Arg(1)->Arg(2)->Apply(bench::Configure)->UseRealTime();
 
 }  // namespace
 }  // namespace floorbench::sim
