@@ -5,7 +5,8 @@ floorbench_add_library(floorbench_core
     types.cc vdisparity.cc png_codec.cc jpeg_codec.cc exr_codec.cc
     ground_homography.cc ground_mask.cc homography_search.cc mono_detector.cc mono_evaluation.cc
     mono_features.cc r1_calibration.cc kinect_raw.cc
-  DEPS Eigen3::Eigen Ceres::ceres ${FLOORBENCH_OPENCV_LIBS} PNG::PNG PkgConfig::Deflate JPEG::JPEG OpenEXR::OpenEXR)
+  DEPS Eigen3::Eigen Ceres::ceres ${FLOORBENCH_OPENCV_LIBS} PNG::PNG PkgConfig::Deflate JPEG::JPEG OpenEXR::OpenEXR
+  OpenEXR::OpenEXRCore)
 floorbench_hot_code(floorbench_core READERS depth_io.cc image_io.cc kinect_raw.cc storage_file.cc
   png_codec.cc jpeg_codec.cc exr_codec.cc)
 target_include_directories(floorbench_core PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,14 +1,22 @@
-// OpenEXR through its own library (the C++ API, which throws on corrupt files).
+// OpenEXR through its own library: reading by the C++ API, which throws on corrupt files; writing
+// by the Core API with the ZIP chunks compressed by libdeflate, twice as fast as the C++ writer's
+// zlib and per-line conversion.
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
-#include <ImfOutputFile.h>
+#include <libdeflate.h>
+#include <openexr.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstring>
 #include <exception>
+#include <memory>
+#include <utility>
 
 #include "core/image_codecs.h"
+#include "core/vectorise.h"
 
 namespace floorbench::codecs {
 namespace {
@@ -38,6 +46,50 @@ std::vector<std::string> ChannelsToRead(const Imf::ChannelList& channels, std::s
   return {};
 }
 
+// ZIP compression's chunk: 16 scan lines.
+constexpr int kZipLines = 16;
+
+// The Core library's errors, kept for the caller instead of printed to stderr.
+struct ExrError {
+  std::string message;
+};
+void OnExrError(exr_const_context_t context, exr_result_t code, const char* message) {
+  void* data = nullptr;
+  if (exr_get_user_data(context, &data) != EXR_ERR_SUCCESS || data == nullptr) return;
+  auto* error = static_cast<ExrError*>(data);
+  if (error->message.empty())
+    error->message = message != nullptr ? message : exr_get_default_error_message(code);
+}
+
+// Scan line Y as EXR stores it: each channel's samples in turn, in the file's channel order.
+void PackLine(const cv::Mat& image, int y, const std::vector<std::pair<const char*, int>>& order,
+              std::uint8_t* out) {
+  const float* row = image.ptr<float>(y);
+  const int channels = image.channels();
+  if (channels == 1) {
+    std::memcpy(out, row, image.cols * sizeof(float));
+    return;
+  }
+  auto* samples = reinterpret_cast<float*>(out);
+  for (const auto& [name, index] : order) {
+    for (int x = 0; x < image.cols; ++x) *samples++ = row[x * channels + index];
+  }
+}
+
+// OpenEXR's ZIP filter (ImfZip.cpp): even bytes, then odd ones, then each byte as the difference
+// from the one before plus 128.
+FLOORBENCH_KERNEL void ZipPredict(const std::uint8_t* __restrict raw, std::size_t size,
+                                  std::uint8_t* __restrict out) {
+  const std::size_t half = (size + 1) / 2;
+  for (std::size_t i = 0; i < size / 2; ++i) {
+    out[i] = raw[2 * i];
+    out[half + i] = raw[2 * i + 1];
+  }
+  if (size % 2 == 1) out[half - 1] = raw[size - 1];
+  for (std::size_t i = size; i-- > 1;)
+    out[i] = static_cast<std::uint8_t>(out[i] - out[i - 1] + 128);
+}
+
 }  // namespace
 
 cv::Mat DecodeExr(const std::string& path, std::string* problem) {
@@ -64,29 +116,62 @@ cv::Mat DecodeExr(const std::string& path, std::string* problem) {
 }
 
 bool WriteExr(const cv::Mat& image, const std::string& path, std::string* problem) {
-  const int channels = image.channels();
-  static const char* const kGrey[] = {"Y"};
-  static const char* const kColour[] = {"B", "G", "R", "A"};
-  const char* const* names = channels == 1 ? kGrey : kColour;
-  try {
-    const cv::Mat pixels = image.isContinuous() ? image : image.clone();
-    Imf::Header header(pixels.cols, pixels.rows);
-    header.compression() = Imf::ZIP_COMPRESSION;
-    Imf::FrameBuffer frame;
-    for (int i = 0; i < channels; ++i) {
-      header.channels().insert(names[i], Imf::Channel(Imf::FLOAT));
-      frame.insert(names[i],
-                   Imf::Slice(Imf::FLOAT, const_cast<char*>(pixels.ptr<char>()) + i * sizeof(float),
-                              pixels.elemSize(), pixels.step[0]));
-    }
-    Imf::OutputFile file(path.c_str(), header);
-    file.setFrameBuffer(frame);
-    file.writePixels(pixels.rows);
-    return true;
-  } catch (const std::exception& e) {
-    *problem = e.what();
+  static_assert(std::endian::native == std::endian::little, "EXR's floats are little-endian");
+  ExrError error;
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.error_handler_fn = OnExrError;
+  init.user_data = &error;
+  exr_context_t context = nullptr;
+  const auto fail = [&](exr_result_t code) {
+    *problem = !error.message.empty() ? error.message : exr_get_default_error_message(code);
+    if (context != nullptr) exr_finish(&context);  // deletes the file (EXR_WRITE_FILE_DIRECTLY)
     return false;
+  };
+  exr_result_t r = exr_start_write(&context, path.c_str(), EXR_WRITE_FILE_DIRECTLY, &init);
+  if (r != EXR_ERR_SUCCESS) return fail(r);
+  // The file's channels, sorted by name as EXR stores them, and each one's OpenCV channel.
+  const int channels = image.channels();
+  const std::vector<std::pair<const char*, int>> order =
+      channels == 1 ? std::vector<std::pair<const char*, int>>{{"Y", 0}}
+      : channels == 3
+          ? std::vector<std::pair<const char*, int>>{{"B", 0}, {"G", 1}, {"R", 2}}
+          : std::vector<std::pair<const char*, int>>{{"A", 3}, {"B", 0}, {"G", 1}, {"R", 2}};
+  int part = 0;
+  if ((r = exr_add_part(context, nullptr, EXR_STORAGE_SCANLINE, &part)) != EXR_ERR_SUCCESS ||
+      (r = exr_initialize_required_attr_simple(context, part, image.cols, image.rows,
+                                               EXR_COMPRESSION_ZIP)) != EXR_ERR_SUCCESS)
+    return fail(r);
+  for (const auto& [name, index] : order) {
+    r = static_cast<exr_result_t>(
+        exr_add_channel(context, part, name, EXR_PIXEL_FLOAT, EXR_PERCEPTUALLY_LINEAR, 1, 1));
+    if (r != EXR_ERR_SUCCESS) return fail(r);
   }
+  if ((r = exr_write_header(context)) != EXR_ERR_SUCCESS) return fail(r);
+  const std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> compressor(
+      libdeflate_alloc_compressor(1), libdeflate_free_compressor);
+  if (!compressor) return fail(EXR_ERR_OUT_OF_MEMORY);
+  const std::size_t line_bytes = static_cast<std::size_t>(image.cols) * channels * sizeof(float);
+  std::vector<std::uint8_t> raw(kZipLines * line_bytes), shuffled(raw.size());
+  std::vector<std::uint8_t> compressed(
+      libdeflate_zlib_compress_bound(compressor.get(), raw.size()));
+  for (int y = 0; y < image.rows; y += kZipLines) {
+    const int lines = std::min(kZipLines, image.rows - y);
+    for (int l = 0; l < lines; ++l) PackLine(image, y + l, order, &raw[l * line_bytes]);
+    const std::size_t size = lines * line_bytes;
+    ZipPredict(raw.data(), size, shuffled.data());
+    const std::size_t packed = libdeflate_zlib_compress(compressor.get(), shuffled.data(), size,
+                                                        compressed.data(), compressed.size());
+    // A chunk that does not shrink is stored as it is, which the reader tells by its size.
+    const bool smaller = packed > 0 && packed < size;
+    r = exr_write_scanline_chunk(context, part, y, smaller ? compressed.data() : raw.data(),
+                                 smaller ? packed : size);
+    if (r != EXR_ERR_SUCCESS) return fail(r);
+  }
+  if ((r = exr_finish(&context)) != EXR_ERR_SUCCESS) {
+    context = nullptr;
+    return fail(r);
+  }
+  return true;
 }
 
 }  // namespace floorbench::codecs

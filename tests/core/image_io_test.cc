@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -131,6 +132,50 @@ TEST(FastPngWriter, OpenCvDecodesEveryTypeAndSizeToTheSamePixels) {
   const std::vector<std::uint8_t> small = EncodePng(ramp);
   EXPECT_EQ(MaxDifference(cv::imdecode(small, cv::IMREAD_UNCHANGED), ramp), 0);
   EXPECT_LT(small.size(), ramp.total() * 2 / 50);  // the Sub filter makes each row one run
+}
+
+// The EXR writer (OpenEXR's Core API, ZIP chunks by libdeflate) read back by OpenEXR's C++ reader,
+// ours and OpenCV's: 1, 3 and 4 channels; one pixel, a last chunk of fewer than 16 lines, a
+// smooth frame (chunks compressed) and random bits (chunks stored as they are); bit for bit.
+TEST_F(ImageIoTest, ExrWriterRoundTripsEveryChannelCountAndSizeBitForBit) {
+  ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  cv::RNG rng(3);
+  for (const int channels : {1, 3, 4}) {
+    for (const cv::Size size : {cv::Size(1, 1), cv::Size(53, 37), cv::Size(640, 480)}) {
+      SCOPED_TRACE(testing::Message() << channels << " " << size);
+      cv::Mat smooth(size, CV_32FC(channels)), bits(size, CV_32FC(channels));
+      for (int v = 0; v < size.height; ++v) {
+        for (int x = 0; x < size.width * channels; ++x) {
+          smooth.ptr<float>(v)[x] = 0.5f + 0.01f * v + 1e-4f * x;
+          // Random finite floats: exponent and mantissa bits alike leave deflate nothing.
+          bits.ptr<float>(v)[x] =
+              std::ldexp(static_cast<float>(rng.uniform(0.5, 1.0)), rng.uniform(-60, 60));
+        }
+      }
+      for (const cv::Mat& image : {smooth, bits}) {
+        ASSERT_TRUE(WriteImageFile(image, Path("w.exr")));
+        const cv::Mat ours = ReadImage(Path("w.exr"));
+        ASSERT_EQ(ours.size(), image.size());
+        ASSERT_EQ(ours.type(), image.type());
+        EXPECT_EQ(cv::norm(ours, image, cv::NORM_INF), 0);
+        if (channels != 4) {  // OpenCV reads B, G, R or Y
+          EXPECT_EQ(MaxDifference(cv::imread(Path("w.exr"), cv::IMREAD_UNCHANGED), image), 0);
+        }
+      }
+    }
+  }
+  // Frame-sized: the smooth frame compresses to a fraction, the random one does not.
+  cv::Mat1f smooth(480, 640), bits(480, 640);
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      smooth(v, u) = 1.f + 0.001f * v;
+      bits(v, u) = std::ldexp(static_cast<float>(rng.uniform(0.5, 1.0)), rng.uniform(-60, 60));
+    }
+  }
+  ASSERT_TRUE(WriteImageFile(smooth, Path("smooth.exr")));
+  ASSERT_TRUE(WriteImageFile(bits, Path("bits.exr")));
+  EXPECT_LT(Bytes("smooth.exr").size(), 640 * 480 * 4 / 20);
+  EXPECT_GT(Bytes("bits.exr").size(), 640 * 480 * 4);  // stored, plus header and offsets
 }
 
 TEST_F(ImageIoTest, WritingATypeTheFormatCannotHoldIsAnInputErrorAndWritesNothing) {
