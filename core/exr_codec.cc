@@ -76,18 +76,19 @@ void PackLine(const cv::Mat& image, int y, const std::vector<std::pair<const cha
   }
 }
 
-// OpenEXR's ZIP filter (ImfZip.cpp): even bytes, then odd ones, then each byte as the difference
-// from the one before plus 128.
+// OpenEXR's ZIP filter (ImfZip.cpp): even bytes, then odd ones, into `split`; then each byte as
+// the difference from the one before plus 128, into `out`.
 FLOORBENCH_KERNEL void ZipPredict(const std::uint8_t* __restrict raw, std::size_t size,
-                                  std::uint8_t* __restrict out) {
+                                  std::uint8_t* __restrict split, std::uint8_t* __restrict out) {
   const std::size_t half = (size + 1) / 2;
   for (std::size_t i = 0; i < size / 2; ++i) {
-    out[i] = raw[2 * i];
-    out[half + i] = raw[2 * i + 1];
+    split[i] = raw[2 * i];
+    split[half + i] = raw[2 * i + 1];
   }
-  if (size % 2 == 1) out[half - 1] = raw[size - 1];
-  for (std::size_t i = size; i-- > 1;)
-    out[i] = static_cast<std::uint8_t>(out[i] - out[i - 1] + 128);
+  if (size % 2 == 1) split[half - 1] = raw[size - 1];
+  if (size > 0) out[0] = split[0];
+  for (std::size_t i = 1; i < size; ++i)
+    out[i] = static_cast<std::uint8_t>(split[i] - split[i - 1] + 128);
 }
 
 }  // namespace
@@ -151,14 +152,14 @@ bool WriteExr(const cv::Mat& image, const std::string& path, std::string* proble
       libdeflate_alloc_compressor(1), libdeflate_free_compressor);
   if (!compressor) return fail(EXR_ERR_OUT_OF_MEMORY);
   const std::size_t line_bytes = static_cast<std::size_t>(image.cols) * channels * sizeof(float);
-  std::vector<std::uint8_t> raw(kZipLines * line_bytes), shuffled(raw.size());
+  std::vector<std::uint8_t> raw(kZipLines * line_bytes), split(raw.size()), shuffled(raw.size());
   std::vector<std::uint8_t> compressed(
       libdeflate_zlib_compress_bound(compressor.get(), raw.size()));
   for (int y = 0; y < image.rows; y += kZipLines) {
     const int lines = std::min(kZipLines, image.rows - y);
     for (int l = 0; l < lines; ++l) PackLine(image, y + l, order, &raw[l * line_bytes]);
     const std::size_t size = lines * line_bytes;
-    ZipPredict(raw.data(), size, shuffled.data());
+    ZipPredict(raw.data(), size, split.data(), shuffled.data());
     const std::size_t packed = libdeflate_zlib_compress(compressor.get(), shuffled.data(), size,
                                                         compressed.data(), compressed.size());
     // A chunk that does not shrink is stored as it is, which the reader tells by its size.

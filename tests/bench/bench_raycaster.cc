@@ -4,7 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/camera.h"
@@ -171,6 +173,21 @@ void BM_EncodeFramePngs(benchmark::State& state) {
                          benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_EncodeFramePngs)->Arg(0)->Arg(1)->Arg(2)->Apply(bench::Configure)->UseRealTime();
+
+// The exact depth as `dataset make` writes it: a float EXR, ZIP chunks, to a file (its page
+// cache; EXR has no in-memory writer here).
+void BM_WriteExactDepthExr(benchmark::State& state) {
+  const Scene scene = Room();
+  const RayCaster caster(scene);
+  const CastResult exact =
+      caster.Cast(KinectV1DepthIntrinsics(), BenchPose().WorldFromCamera(), CastOptions());
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "floorbench_bench_depth.exr").string();
+  for (auto _ : state) benchmark::DoNotOptimize(WriteImageFile(exact.depth, path));
+  state.counters["bytes"] = static_cast<double>(std::filesystem::file_size(path));
+  std::filesystem::remove(path);
+}
+BENCHMARK(BM_WriteExactDepthExr)->Apply(bench::Configure)->UseRealTime();
 
 }  // namespace
 }  // namespace floorbench::sim
