@@ -16,6 +16,7 @@
 #include "core/depth_io.h"
 #include "core/image_io.h"
 #include "core/kinect_raw.h"
+#include "core/vectorise.h"
 #include "sim/noise.h"
 #include "sim/parallel.h"
 
@@ -412,9 +413,9 @@ DepthImage ApplySensorModel(const CastResult& exact, const DepthSensorModel& mod
       const double drop = rng.Uniform();
       int su = u, sv = v;
       if (model.lateral_jitter_px > 0) {
-        su = std::clamp(static_cast<int>(std::lround(u + model.lateral_jitter_px * jitter_u)), 0,
+        su = std::clamp(static_cast<int>(RoundHalfAway(u + model.lateral_jitter_px * jitter_u)), 0,
                         cols - 1);
-        sv = std::clamp(static_cast<int>(std::lround(v + model.lateral_jitter_px * jitter_v)), 0,
+        sv = std::clamp(static_cast<int>(RoundHalfAway(v + model.lateral_jitter_px * jitter_v)), 0,
                         rows - 1);
       }
       const double z = exact.depth(sv, su);
@@ -430,7 +431,7 @@ DepthImage ApplySensorModel(const CastResult& exact, const DepthSensorModel& mod
       }
       d += model.sigma_disparity_px * noise;
       if (model.disparity_subpixel > 0) {
-        d = std::round(d * model.disparity_subpixel) / model.disparity_subpixel;
+        d = RoundHalfAway(d * model.disparity_subpixel) / model.disparity_subpixel;
       }
       if (d > 0) out(v, u) = static_cast<float>(fb / d);
     }

@@ -367,6 +367,35 @@ TEST_F(DepthIo, WriteTextsAtomicWritesTheBytesOfAGroupOrNone) {
   EXPECT_EQ(Entries(), (std::vector<std::string>{"scene.glb", "spec.json"}));
 }
 
+// Counts are std::round(depth * scale) where that lies in [1, 65535], else 0: checked on halves,
+// the float just below a half, the range's ends, negatives, NaN and infinities, and a million
+// random depths at the Kinect's and TUM's scales.
+TEST(DepthToCounts, RoundsAsStdRoundWithinTheSixteenBitRange) {
+  const auto expected = [](float z, double scale) {
+    const double counts = std::round(z * scale);
+    return (counts > 0 && counts <= 65535) ? static_cast<std::uint16_t>(counts) : std::uint16_t{0};
+  };
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> values = {0.5f,     1.5f,     2.5f,  0.49999997f,   1.4999999f, 65534.5f,
+                               65535.4f, 65535.5f, 1e30f, -0.5f,         -2.5f,      0.f,
+                               -0.f,     inf,      -inf,  std::nanf(""), 1e-30f,     3.f};
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> metres(0.f, 70.f);
+  for (int i = 0; i < 1000000; ++i) values.push_back(metres(rng));
+  DepthImage depth(1, static_cast<int>(values.size()));
+  std::copy(values.begin(), values.end(), depth.begin());
+  for (const double scale : {1.0, 1000.0, 5000.0}) {
+    const cv::Mat1w counts = DepthToCounts(depth, scale);
+    int differ = 0;
+    for (int i = 0; i < depth.cols; ++i) differ += counts(0, i) != expected(depth(0, i), scale);
+    EXPECT_EQ(differ, 0) << scale;
+  }
+  EXPECT_EQ(DepthToCounts(depth, 1.0)(0, 0), 1);  // 0.5: away from zero
+  EXPECT_EQ(DepthToCounts(depth, 1.0)(0, 2), 3);
+  EXPECT_EQ(DepthToCounts(depth, 1.0)(0, 3), 0);
+  EXPECT_EQ(DepthToCounts(depth, 1.0)(0, 7), 0);  // 65536 is past the range
+}
+
 TEST_F(DepthIo, WriteDepthPngRoundTrips) {
   DepthImage depth(48, 64);
   cv::randu(depth, 0.3, 12.0);
