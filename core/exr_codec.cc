@@ -70,9 +70,9 @@ void PackLine(const cv::Mat& image, int y, const std::vector<std::pair<const cha
     std::memcpy(out, row, image.cols * sizeof(float));
     return;
   }
-  auto* samples = reinterpret_cast<float*>(out);
   for (const auto& [name, index] : order) {
-    for (int x = 0; x < image.cols; ++x) *samples++ = row[x * channels + index];
+    for (int x = 0; x < image.cols; ++x, out += sizeof(float))
+      std::memcpy(out, &row[x * channels + index], sizeof(float));
   }
 }
 
