@@ -93,7 +93,7 @@ find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenNI2 REQUIRED IMPORTED_TARGET libopenni2)
 pkg_check_modules(Freenect REQUIRED IMPORTED_TARGET libfreenect)
-# The fast PNG writer's compressor (core/png_codec.cc): twice zlib's speed at its fastest level.
+# The compressor of the fast PNG writer and of EXR's ZIP chunks (core/png_codec.cc, exr_codec.cc).
 pkg_check_modules(Deflate REQUIRED IMPORTED_TARGET libdeflate)
 # Debian's fakenect: a libfreenect.so that replays dumps, loaded with LD_LIBRARY_PATH.
 pkg_get_variable(FREENECT_LIBDIR libfreenect libdir)

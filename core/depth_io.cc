@@ -108,23 +108,14 @@ void CheckDepthSize(const DepthImage& depth, const CameraIntrinsics& k, const st
 
 int CountValid(const DepthImage& depth) { return cv::countNonZero(depth > 0.f); }
 
-namespace {
-
-// A row in a vector loop: RoundHalfAway is std::round without the libm call.
-FLOORBENCH_KERNEL void CountsRow(const float* __restrict depth, int n, double scale,
-                                 std::uint16_t* __restrict out) {
-  for (int i = 0; i < n; ++i) {
-    const double counts = RoundHalfAway(depth[i] * scale);
-    out[i] = (counts > 0 && counts <= 65535) ? static_cast<std::uint16_t>(counts) : 0;
-  }
-}
-
-}  // namespace
-
 cv::Mat1w DepthToCounts(const DepthImage& depth, double depth_scale) {
   cv::Mat1w out(depth.rows, depth.cols);
-  for (int r = 0; r < depth.rows; ++r)
-    CountsRow(depth.ptr<float>(r), depth.cols, depth_scale, out.ptr<std::uint16_t>(r));
+  for (int r = 0; r < depth.rows; ++r) {
+    for (int c = 0; c < depth.cols; ++c) {
+      const double counts = RoundHalfAway(depth(r, c) * depth_scale);
+      out(r, c) = (counts > 0 && counts <= 65535) ? static_cast<std::uint16_t>(counts) : 0;
+    }
+  }
   return out;
 }
 

@@ -125,7 +125,7 @@ bool WriteExr(const cv::Mat& image, const std::string& path, std::string* proble
   exr_context_t context = nullptr;
   const auto fail = [&](exr_result_t code) {
     *problem = !error.message.empty() ? error.message : exr_get_default_error_message(code);
-    if (context != nullptr) exr_finish(&context);  // deletes the file (EXR_WRITE_FILE_DIRECTLY)
+    if (context != nullptr) exr_finish(&context);  // WriteImageAtomic removes the temporary file
     return false;
   };
   exr_result_t r = exr_start_write(&context, path.c_str(), EXR_WRITE_FILE_DIRECTLY, &init);

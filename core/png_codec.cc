@@ -168,7 +168,7 @@ void AppendChunk(const char* type, const std::uint8_t* data, std::size_t size,
 }
 
 // The fastest writer: rows behind the Sub filter, as OpenCV writes them, compressed by libdeflate
-// at its level 1, which is twice as fast as zlib's on depth and colour frames.
+// at its level 1: depth frames in half zlib's level-1 time, noisy colour frames in nine tenths.
 bool EncodeFast(const cv::Mat& image, std::vector<std::uint8_t>* bytes, char* message) {
   const int channels = image.channels();
   const int sample_bytes = image.depth() == CV_16U ? 2 : 1;

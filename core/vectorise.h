@@ -14,9 +14,9 @@
 
 namespace floorbench {
 
-// std::round (halves away from zero) without its libm call, which GCC does not inline, so a loop
-// around it vectorises: trunc, then a step away from zero when the part dropped (x - trunc(x),
-// exact) is a half or more. The same value as std::round for every double, NaN and infinities too.
+// std::round (halves away from zero) without its libm call, which GCC does not inline into a
+// per-pixel loop: trunc, then a step away from zero when the part dropped (x - trunc(x), exact) is
+// a half or more. The same value as std::round for every double, NaN and infinities too.
 inline double RoundHalfAway(double x) {
   const double t = std::trunc(x);
   return std::abs(x - t) >= 0.5 ? t + (x < 0 ? -1.0 : 1.0) : t;
